@@ -1,0 +1,63 @@
+#include "cli/common.hpp"
+
+#include <unistd.h>
+
+#include <iostream>
+
+namespace vtmotion::cli {
+
+std::vector<Command>& commands() {
+  static std::vector<Command> list;
+  return list;
+}
+
+static bool ends_with(const std::string& s, const char* suffix) {
+  const std::string t(suffix);
+  if (s.size() < t.size()) return false;
+  for (size_t i = 0; i < t.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(s[s.size() - t.size() + i])) != t[i]) return false;
+  return true;
+}
+
+MotionFile load_motion(const std::vector<std::string>& inputs) {
+  MotionFile m;
+  if (inputs.size() == 1) {
+    m = read_bvh(inputs[0]);
+  } else if (inputs.size() == 2) {
+    std::string asf = inputs[0], amc = inputs[1];
+    if (ends_with(asf, ".amc") && ends_with(amc, ".asf")) std::swap(asf, amc);
+    m = read_asf_amc(asf, amc);
+  } else {
+    throw Error("give one BVH file or SKELETON.asf MOTION.amc");
+  }
+  for (const auto& w : m.warnings) std::cerr << ParseError(w.where, w.message).what() << " (warning)\n";
+  return m;
+}
+
+void write_output(const std::string& path, const std::string& content) {
+  if (path.empty() || path == "-") {
+    std::fwrite(content.data(), 1, content.size(), stdout);
+    std::fflush(stdout);
+  } else {
+    write_text_file_atomic(path, content);
+  }
+}
+
+bool stderr_is_terminal() { return isatty(STDERR_FILENO) != 0; }
+
+Progress::Progress(std::string label, long long total) : label_(std::move(label)), total_(total), enabled_(stderr_is_terminal() && total > 0) {}
+
+void Progress::update(long long done) {
+  if (!enabled_) return;
+  const int pct = static_cast<int>(100 * done / total_);
+  if (pct == last_percent_) return;
+  last_percent_ = pct;
+  std::fprintf(stderr, "\r%s %3d%% (%lld/%lld)", label_.c_str(), pct, done, total_);
+  std::fflush(stderr);
+}
+
+Progress::~Progress() {
+  if (enabled_ && last_percent_ >= 0) std::fprintf(stderr, "\n");
+}
+
+}  // namespace vtmotion::cli

@@ -1,0 +1,43 @@
+// vtmotion convert INPUT -o OUT.bvh [--order ZXY] [--frames A:B[:STEP]] [--sanitize-names]
+#include "cli/common.hpp"
+
+namespace vtmotion::cli {
+namespace {
+
+int run_convert(const std::vector<std::string>& inputs, const std::string& output, const std::string& order,
+                const std::string& frames, bool sanitize) {
+  BvhWriteOptions opt;
+  if (!order.empty()) {
+    opt.order = parse_euler_order(order);
+    if (!opt.order) throw Error("--order must be one of XYZ XZY YXZ YZX ZXY ZYX, not '" + order + "'");
+  }
+  if (!frames.empty()) opt.frames = parse_frame_range(frames.c_str(), true);
+  opt.sanitize_names = sanitize;
+  const MotionFile m = load_motion(inputs);
+  write_output(output, write_bvh(m.skeleton, m.motion, opt));
+  return 0;
+}
+
+void setup(CLI::App& app, Runner& run) {
+  app.description(
+      "Write a BVH that Blender, Assimp and three.js all load (root with 6 channels and OFFSET 0, 3 rotation "
+      "channels elsewhere, an End Site on every chain, shortest round-trip numbers). INPUT is a BVH file or "
+      "SKELETON.asf MOTION.amc. The output is written to a temporary file and renamed, never left half-written.");
+  auto inputs = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>();
+  auto order = std::make_shared<std::string>();
+  auto frames = std::make_shared<std::string>();
+  auto sanitize = std::make_shared<bool>(false);
+  app.add_option("INPUT", *inputs, "a BVH file, or SKELETON.asf MOTION.amc")->required()->expected(1, 2);
+  app.add_option("-o,--output", *out, "output BVH file ('-' for standard output)")->required();
+  app.add_option("--order", *order, "rewrite every joint's rotation channels in this Euler order (e.g. ZXY); default: keep each joint's own");
+  app.add_option("--frames", *frames, "frames A:B[:STEP], half-open, 0-based");
+  app.add_flag("--sanitize-names", *sanitize,
+               "replace ':' and '.' in joint names with '_': three.js's PropertyBinding cannot bind such names "
+               "(Mixamo's 'mixamorig:Hips') and leaves those bones in rest pose");
+  run = [=] { return run_convert(*inputs, *out, *order, *frames, *sanitize); };
+}
+Register reg("convert", setup);
+
+}  // namespace
+}  // namespace vtmotion::cli

@@ -1,0 +1,359 @@
+#include <fstream>
+#include <sstream>
+
+#include "io/text_cursor.hpp"
+#include "vtmotion/bvh.hpp"
+
+namespace vtmotion {
+
+namespace {
+using detail::TextCursor;
+
+bool iequals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
+  return true;
+}
+
+class BvhParser {
+ public:
+  BvhParser(std::string_view text, const std::string& file, const BvhReadOptions& options)
+      : cur_(text, file), file_(file), options_(options) {}
+
+  MotionFile parse() {
+    cur_.skip_whitespace();
+    if (cur_.at_end()) cur_.fail("empty file: expected HIERARCHY");
+    const size_t p = cur_.pos();
+    const auto kw = cur_.token();
+    if (!iequals(kw, "HIERARCHY")) cur_.fail_at(p, "expected HIERARCHY, found '" + std::string(kw.substr(0, 40)) + "'");
+    parse_hierarchy();
+    MotionFile out;
+    out.source = file_;
+    try {
+      out.skeleton = Skeleton(std::move(joints_));
+    } catch (const Error& e) {
+      throw ParseError({file_, 0, 0}, e.what());
+    }
+    parse_motion(out);
+    return out;
+  }
+
+ private:
+  void parse_hierarchy() {
+    for (;;) {
+      cur_.skip_whitespace();
+      if (cur_.at_end()) cur_.fail("unexpected end of file: missing MOTION");
+      const size_t p = cur_.pos();
+      const auto kw = cur_.token();
+      if (iequals(kw, "ROOT")) {
+        parse_joint(-1, 1);
+      } else if (iequals(kw, "MOTION")) {
+        if (joints_.empty()) cur_.fail_at(p, "MOTION before any ROOT joint");
+        return;
+      } else {
+        cur_.fail_at(p, "unknown keyword '" + std::string(kw.substr(0, 40)) + "' (expected ROOT or MOTION)");
+      }
+    }
+  }
+
+  // Reads a joint name from the rest of the line; a trailing '{' opens the block.
+  std::string read_name(bool& brace_on_line) {
+    const size_t p = cur_.pos();
+    std::string_view name = cur_.rest_of_line();
+    brace_on_line = false;
+    if (!name.empty() && name.back() == '{') {
+      brace_on_line = true;
+      name.remove_suffix(1);
+      while (!name.empty() && TextCursor::is_space(name.back())) name.remove_suffix(1);
+    }
+    if (name.empty()) cur_.fail_at(p, "joint without a name");
+    return std::string(name);
+  }
+
+  void expect_open_brace(bool already) {
+    if (already) return;
+    cur_.skip_whitespace();
+    const size_t p = cur_.pos();
+    const auto t = cur_.token();
+    if (t != "{") {
+      if (t.empty()) cur_.fail_at(p, "unexpected end of file: expected '{'");
+      cur_.fail_at(p, "expected '{', found '" + std::string(t.substr(0, 40)) + "'");
+    }
+  }
+
+  Eigen::Vector3d read_vector3(const char* what) {
+    Eigen::Vector3d v;
+    for (int a = 0; a < 3; ++a) {
+      cur_.skip_blanks();
+      const size_t p = cur_.pos();
+      const auto t = cur_.token();
+      if (t.empty()) cur_.fail_at(p, std::string(what) + " needs 3 numbers");
+      if (!detail::parse_double(t, v[a])) cur_.fail_at(p, std::string(what) + ": " + detail::bad_number_message(t));
+    }
+    cur_.skip_blanks();
+    if (!cur_.at_line_end()) cur_.fail(std::string(what) + " has more than 3 numbers");
+    return v;
+  }
+
+  void parse_joint(int parent, int depth) {
+    if (depth > options_.max_depth) cur_.fail("joints nested deeper than " + std::to_string(options_.max_depth) + " levels");
+    if (static_cast<int>(joints_.size()) >= options_.max_joints)
+      cur_.fail("more than " + std::to_string(options_.max_joints) + " joints");
+    const size_t name_pos = cur_.pos();
+    bool brace = false;
+    Joint j;
+    j.name = read_name(brace);
+    j.parent = parent;
+    for (const auto& other : joints_)
+      if (other.name == j.name) cur_.fail_at(name_pos, "duplicate joint name '" + j.name + "'");
+    expect_open_brace(brace);
+    const int index = static_cast<int>(joints_.size());
+    joints_.push_back(std::move(j));
+    bool have_offset = false, have_channels = false;
+    for (;;) {
+      cur_.skip_whitespace();
+      if (cur_.at_end()) cur_.fail("unexpected end of file inside joint '" + joints_[index].name + "': missing '}'");
+      const size_t p = cur_.pos();
+      const auto kw = cur_.token();
+      if (kw == "}") {
+        if (!have_offset) cur_.fail_at(p, "joint '" + joints_[index].name + "' has no OFFSET");
+        return;
+      } else if (iequals(kw, "OFFSET")) {
+        if (have_offset) cur_.fail_at(p, "second OFFSET in joint '" + joints_[index].name + "'");
+        joints_[index].offset = read_vector3("OFFSET");
+        have_offset = true;
+      } else if (iequals(kw, "CHANNELS")) {
+        if (have_channels) cur_.fail_at(p, "second CHANNELS in joint '" + joints_[index].name + "'");
+        parse_channels(joints_[index]);
+        have_channels = true;
+      } else if (iequals(kw, "JOINT")) {
+        parse_joint(index, depth + 1);
+      } else if (iequals(kw, "End")) {
+        const size_t q = cur_.pos();
+        std::string_view rest = cur_.rest_of_line();
+        bool b = false;
+        if (!rest.empty() && rest.back() == '{') {
+          b = true;
+          rest.remove_suffix(1);
+          while (!rest.empty() && TextCursor::is_space(rest.back())) rest.remove_suffix(1);
+        }
+        if (!iequals(rest, "Site")) cur_.fail_at(q, "expected 'End Site'");
+        parse_end_site(joints_[index], b);
+      } else if (kw == "{") {
+        cur_.fail_at(p, "unbalanced braces: '{' without a joint");
+      } else if (iequals(kw, "MOTION") || iequals(kw, "ROOT")) {
+        cur_.fail_at(p, "unbalanced braces: " + std::string(kw) + " inside joint '" + joints_[index].name + "' (missing '}')");
+      } else {
+        cur_.fail_at(p, "unknown keyword '" + std::string(kw.substr(0, 40)) + "' in joint '" + joints_[index].name + "'");
+      }
+    }
+  }
+
+  void parse_end_site(Joint& j, bool brace) {
+    expect_open_brace(brace);
+    bool have_offset = false;
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+    for (;;) {
+      cur_.skip_whitespace();
+      if (cur_.at_end()) cur_.fail("unexpected end of file inside End Site: missing '}'");
+      const size_t p = cur_.pos();
+      const auto kw = cur_.token();
+      if (kw == "}") break;
+      if (iequals(kw, "OFFSET") && !have_offset) {
+        offset = read_vector3("OFFSET");
+        have_offset = true;
+      } else {
+        cur_.fail_at(p, "unexpected '" + std::string(kw.substr(0, 40)) + "' in End Site (only OFFSET)");
+      }
+    }
+    j.end_sites.push_back(offset);
+  }
+
+  void parse_channels(Joint& j) {
+    cur_.skip_blanks();
+    const size_t p = cur_.pos();
+    const auto t = cur_.token();
+    int n = -1;
+    auto r = std::from_chars(t.data(), t.data() + t.size(), n);
+    if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size() || n < 0)
+      cur_.fail_at(p, "CHANNELS needs a count, found '" + std::string(t.substr(0, 40)) + "'");
+    if (n > 6) cur_.fail_at(p, "CHANNELS " + std::to_string(n) + ": a joint has at most 6 channels");
+    for (int k = 0; k < n; ++k) {
+      cur_.skip_blanks();
+      const size_t q = cur_.pos();
+      const auto name = cur_.token();
+      if (name.empty())
+        cur_.fail_at(q, "CHANNELS " + std::to_string(n) + " lists only " + std::to_string(k) + " channel names");
+      const auto c = parse_channel(name);
+      if (!c) cur_.fail_at(q, "unknown channel name '" + std::string(name.substr(0, 40)) + "'");
+      for (Channel existing : j.channels)
+        if (existing == *c) cur_.fail_at(q, "channel '" + std::string(name) + "' listed twice");
+      j.channels.push_back(*c);
+    }
+    cur_.skip_blanks();
+    if (!cur_.at_line_end()) {
+      const size_t q = cur_.pos();
+      const auto extra = cur_.token();
+      cur_.fail_at(q, "CHANNELS " + std::to_string(n) + " is followed by more names than its count ('" + std::string(extra.substr(0, 40)) + "')");
+    }
+  }
+
+  void parse_motion(MotionFile& out) {
+    // Frames: N
+    cur_.skip_whitespace();
+    size_t p = cur_.pos();
+    auto kw = cur_.token();
+    if (iequals(kw, "Frames") ) {
+      cur_.skip_blanks();
+      if (cur_.at_line_end() || *cur_.ptr() != ':') cur_.fail("expected ':' after Frames");
+      cur_.token();
+    } else if (!iequals(kw, "Frames:")) {
+      cur_.fail_at(p, kw.empty() ? "missing 'Frames:' after MOTION" : "expected 'Frames:', found '" + std::string(kw.substr(0, 40)) + "'");
+    }
+    cur_.skip_blanks();
+    p = cur_.pos();
+    auto t = cur_.token();
+    long long frames = -1;
+    auto r = std::from_chars(t.data(), t.data() + t.size(), frames);
+    if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size() || frames < 0)
+      cur_.fail_at(p, "Frames: needs a non-negative whole number, found '" + std::string(t.substr(0, 40)) + "'");
+    const int channels = out.skeleton.channel_count();
+    if (frames > 500'000'000 ||
+        (channels > 0 && static_cast<double>(frames) * channels * 2.0 > static_cast<double>(cur_.remaining()) + 16.0))
+      cur_.fail_at(p, "Frames: " + std::to_string(frames) + " rows of " + std::to_string(channels) +
+                          " values cannot fit in the " + std::to_string(cur_.remaining()) + " bytes left (truncated file?)");
+    // Frame Time: T
+    cur_.skip_whitespace();
+    p = cur_.pos();
+    kw = cur_.token();
+    bool ok = false;
+    if (iequals(kw, "Frame")) {
+      const auto k2 = cur_.token();
+      if (iequals(k2, "Time:")) {
+        ok = true;
+      } else if (iequals(k2, "Time")) {
+        cur_.skip_blanks();
+        ok = !cur_.at_line_end() && *cur_.ptr() == ':';
+        if (ok) cur_.token();
+      }
+    }
+    if (!ok) cur_.fail_at(p, kw.empty() ? "missing 'Frame Time:'" : "expected 'Frame Time:', found '" + std::string(kw.substr(0, 40)) + "'");
+    cur_.skip_blanks();
+    p = cur_.pos();
+    t = cur_.token();
+    double ft = 0;
+    if (t.empty()) cur_.fail_at(p, "Frame Time: needs a number");
+    if (!detail::parse_double(t, ft)) cur_.fail_at(p, "Frame Time: " + detail::bad_number_message(t));
+    if (!(ft > 0)) cur_.fail_at(p, "Frame Time must be positive, found " + std::string(t));
+    cur_.skip_blanks();
+    if (!cur_.at_line_end()) cur_.fail("unexpected text after Frame Time");
+    cur_.newline();
+
+    Motion& m = out.motion;
+    m.frame_count = static_cast<int>(frames);
+    m.channel_count = channels;
+    m.frame_time = ft;
+    m.values.resize(static_cast<size_t>(frames) * channels);
+    double* dst = m.values.data();
+    int row = 0;
+    const char* end = cur_.end_ptr();
+    while (row < frames) {
+      // Skip blank lines.
+      cur_.skip_blanks();
+      if (cur_.at_end()) break;
+      if (*cur_.ptr() == '\n') {
+        cur_.newline();
+        continue;
+      }
+      const size_t row_start = cur_.pos();
+      int k = 0;
+      const char* s = cur_.ptr();
+      // Hot loop: parse the row straight from the buffer.
+      for (;;) {
+        while (s < end && (*s == ' ' || *s == '\t' || *s == '\r')) ++s;
+        if (s >= end || *s == '\n') break;
+        const char* b = s;
+        if (*b == '+') ++b;
+        double v;
+        auto res = std::from_chars(b, end, v, std::chars_format::general);
+        const char* e = res.ptr;
+        if (res.ec != std::errc() || (e < end && *e != ' ' && *e != '\t' && *e != '\r' && *e != '\n') || !std::isfinite(v)) {
+          const char* te = s;
+          while (te < end && *te != ' ' && *te != '\t' && *te != '\r' && *te != '\n') ++te;
+          cur_.fail_at(row_start + (s - cur_.ptr()), "frame " + std::to_string(row) + ": " +
+                                                         detail::bad_number_message(std::string_view(s, te - s)));
+        }
+        if (k >= channels)
+          cur_.fail_at(row_start + (s - cur_.ptr()), "frame " + std::to_string(row) + " has more than the " +
+                                                         std::to_string(channels) + " values the hierarchy's channels need");
+        dst[k++] = v;
+        s = e;
+      }
+      if (k < channels)
+        cur_.fail_at(row_start + (s - cur_.ptr()), "frame " + std::to_string(row) + " has " + std::to_string(k) + " values, the hierarchy's channels need " +
+                                                       std::to_string(channels));
+      dst += channels;
+      ++row;
+      cur_.skip_line();
+    }
+    if (row < frames)
+      cur_.fail("file ends after " + std::to_string(row) + " frames but Frames: says " + std::to_string(frames) + " (truncated file?)");
+    // Anything after the declared frames.
+    int extra = 0;
+    SourceLocation first_extra;
+    while (!cur_.at_end()) {
+      cur_.skip_blanks();
+      if (cur_.at_line_end()) {
+        cur_.newline();
+        continue;
+      }
+      if (extra == 0) first_extra = cur_.here();
+      ++extra;
+      cur_.skip_line();
+    }
+    if (extra > 0)
+      out.warnings.push_back({first_extra, std::to_string(extra) + " rows after the " + std::to_string(frames) +
+                                               " frames that Frames: declares were ignored"});
+  }
+
+  TextCursor cur_;
+  const std::string& file_;
+  BvhReadOptions options_;
+  std::vector<Joint> joints_;
+};
+}  // namespace
+
+MotionFile parse_bvh(std::string_view text, const std::string& file_name, const BvhReadOptions& options) {
+  if (text.find('\0') != std::string_view::npos) {
+    const size_t p = text.find('\0');
+    int line = 1;
+    for (size_t i = 0; i < p; ++i) line += text[i] == '\n';
+    throw ParseError({file_name, line, 0}, "binary data (NUL byte): not a BVH text file");
+  }
+  return BvhParser(text, file_name, options).parse();
+}
+
+std::string read_text_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ParseError({path.string(), 0, 0}, "cannot open file");
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ParseError({path.string(), 0, 0}, "is a directory, not a file");
+  std::string s;
+  in.seekg(0, std::ios::end);
+  const auto size = in.tellg();
+  if (size > 0) {
+    s.resize(static_cast<size_t>(size));
+    in.seekg(0);
+    in.read(s.data(), size);
+    if (!in) throw ParseError({path.string(), 0, 0}, "cannot read file");
+  }
+  return s;
+}
+
+MotionFile read_bvh(const std::filesystem::path& path, const BvhReadOptions& options) {
+  const std::string text = read_text_file(path);
+  return parse_bvh(text, path.string(), options);
+}
+
+}  // namespace vtmotion

@@ -1,0 +1,52 @@
+#pragma once
+// Canonical humanoid joint names and rig profiles that map a skeleton's joints onto them.
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "vtmotion/skeleton.hpp"
+
+namespace vtmotion {
+
+// The paper's 18 analysed joints, in the order its figures show them (Head first, toes last).
+const std::vector<std::string>& paper_joint_order();
+// The whole canonical vocabulary: the paper's joints plus the extras rigs commonly have
+// (Hips, LeftShoulder, RightShoulder, fingers, ...). Paper joints come first.
+const std::vector<std::string>& canonical_joint_names();
+
+// A reference-table override: joint -> (r1, r2, r3), all canonical names.
+struct ReferenceOverride {
+  std::string joint;
+  std::array<std::string, 3> refs;
+};
+
+struct RigProfile {
+  std::string name;  // "cmu-mb", "cmu-asf", "cmu-daz", "bandai-namco", "cc-base", "mixamo", or a file's
+  // canonical name -> the rig's joint name (after prefix stripping); several candidates allowed in order.
+  std::vector<std::pair<std::string, std::vector<std::string>>> joints;
+  std::vector<ReferenceOverride> reference_overrides;  // optional: replaces the rule for these joints
+};
+
+const std::vector<RigProfile>& builtin_profiles();
+// Reads a mapping/profile file (JSON: {"name": ..., "joints": {"Hips": "pelvis", ...},
+// "references": {"Spine": ["Hips", "RightUpLeg", "RightLeg"], ...}}). Throws ParseError.
+RigProfile read_profile(const std::filesystem::path& path);
+
+// The mapping of one skeleton's joints to canonical names.
+struct HumanoidMapping {
+  std::string profile;                       // the profile used ("" if none matched)
+  std::string prefix;                        // a stripped name prefix such as "mixamorig:"
+  std::vector<std::string> canonical_of_joint;  // per skeleton joint, "" if unmapped
+  std::optional<int> joint_of(std::string_view canonical) const;
+  const RigProfile* rig = nullptr;           // the matched profile (owned by builtin_profiles or caller)
+};
+
+// Picks the built-in profile that maps the most paper joints (name comparison after stripping
+// prefixes such as "mixamorig:", "Beta:", "CC_Base_", case and '_'/' '/'.' insensitive, with left/right
+// spellings L/R, Left/Right, l/r, _L/_R, .L/.R recognised), or uses `profile` when given.
+HumanoidMapping map_humanoid(const Skeleton& skeleton, const RigProfile* profile = nullptr);
+
+}  // namespace vtmotion

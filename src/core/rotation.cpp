@@ -61,22 +61,24 @@ Eigen::Vector3d matrix_to_euler(EulerOrder order, const Eigen::Matrix3d& m, cons
   const auto ax = axes_of(order);
   const int i = ax[0], j = ax[1], k = ax[2];
   const double s = ((j - i + 3) % 3 == 1) ? 1.0 : -1.0;
-  const double sb = s * m(i, k);
   const double cb = std::hypot(m(i, i), m(i, j));
-  double b = std::atan2(sb, cb);
-  double a, c;
-  constexpr double kLock = 1e-9;
+  // Below this cos(b) the first angle is numerically undefined (gimbal lock). The matrix is still
+  // reproduced to about kLock whatever first angle is kept, because b and c are solved below from
+  // what the first angle leaves.
+  constexpr double kLock = 1e-12;
+  double a;
   if (cb > kLock) {
     a = std::atan2(-s * m(j, k), m(k, k));
-    c = std::atan2(-s * m(i, j), m(i, i));
   } else {
-    // Gimbal lock: only a +/- c is defined. Keep a at the previous value (or 0) and solve c from
-    // K = R_j(b)^T R_i(a)^T R = R_k(c).
+    // Gimbal lock: only a +/- c is defined. Keep a at the previous value (or 0).
     a = previous ? deg_to_rad((*previous)[0]) : 0.0;
-    const Eigen::Matrix3d kmat = axis_rotation(j, b).transpose() * axis_rotation(i, a).transpose() * m;
-    const int p = (k + 1) % 3, q = (k + 2) % 3;
-    c = std::atan2(kmat(q, p), kmat(p, p));
   }
+  // K = R_i(a)^T R = R_j(b) R_k(c): b from K's column k (R_k leaves axis k alone), c from K's row j
+  // (R_j leaves axis j alone). Solving b and c from K rather than from R's entries keeps the triple
+  // exact near the lock, where a from atan2 of two tiny entries is only approximate.
+  const Eigen::Matrix3d kmat = axis_rotation(i, a).transpose() * m;
+  const double b = std::atan2(s * kmat(i, k), kmat(k, k));
+  const double c = std::atan2(s * kmat(j, i), kmat(j, j));
   Eigen::Vector3d out(rad_to_deg(a), rad_to_deg(b), rad_to_deg(c));
   if (previous) {
     if (cb > kLock) {

@@ -74,7 +74,8 @@ std::string write_bvh(const Skeleton& skeleton, const Motion& motion, const BvhW
       o.write_position = true;
     } else if (l.has_position()) {
       // Keep position channels only where they vary over the written frames.
-      Eigen::Vector3d first = local_translation(j, l, motion.frame(frames.empty() ? 0 : frames[0]).data());
+      // No frames written (a 0-frame motion has no row to read): keep the OFFSET.
+      Eigen::Vector3d first = frames.empty() ? j.offset : local_translation(j, l, motion.frame(frames[0]).data());
       bool varies = false;
       for (int f : frames) {
         if (local_translation(j, l, motion.frame(f).data()) != first) {
@@ -82,7 +83,6 @@ std::string write_bvh(const Skeleton& skeleton, const Motion& motion, const BvhW
           break;
         }
       }
-      if (frames.empty()) first = j.offset;
       o.write_position = varies;
       if (!varies) o.offset = first;
     }

@@ -41,6 +41,7 @@ target_include_directories(vtmotion PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
 target_link_libraries(vtmotion PUBLIC Eigen3::Eigen Ceres::ceres Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(vtmotion PRIVATE ${VTMOTION_WARNINGS})
 target_compile_definitions(vtmotion PUBLIC VTMOTION_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(vtmotion PRIVATE VTMOTION_SOURCE_CONSTRAINTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/constraints")
 
 # Command-line tool: one file per subcommand.
 file(GLOB VTMOTION_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)

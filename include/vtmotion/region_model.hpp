@@ -24,6 +24,7 @@ struct ModelProvenance {
   std::uint64_t files_failed = 0;
   std::string date;                 // ISO 8601
   std::string tool_version;
+  std::uint64_t files = 0;          // files learned from successfully (added; inputs may be a subset after merges)
 };
 
 class RegionModel {
@@ -34,8 +35,10 @@ class RegionModel {
   double bin_deg() const { return bin_deg_; }
   int zeta_bins() const { return zeta_bins_; }
   int omega_bins() const { return omega_bins_; }
-  int zeta_bin(double zeta_deg) const;   // clamps 180 into the last row
-  int omega_bin(double omega_deg) const;  // wraps
+  int zeta_bin(double zeta_deg) const;   // clamps 180 into the last row (and < 0 into row 0); -1 for NaN/inf
+  int omega_bin(double omega_deg) const;  // wraps; -1 for NaN/inf
+  // Adds one observation; returns false (adding nothing) when zeta or omega is not finite.
+  bool add(JointHistogram& h, double zeta_deg, double omega_deg) const;
 
   std::string profile;  // rig profile the joint names came from
   ModelProvenance provenance;
@@ -44,9 +47,32 @@ class RegionModel {
   JointHistogram* find(const std::string& joint);
   const JointHistogram* find(const std::string& joint) const;
   JointHistogram& get_or_add(const std::string& joint, const std::array<std::string, 3>& refs, bool buildable);
-  // Adds counts of another model with the same bin size; throws Error otherwise.
+  // Adds counts of another model with the same bin size; throws Error otherwise (also when a joint's
+  // references differ). Joints new to this model are appended in the other's order; provenance adds up
+  // (inputs concatenated), profiles are joined as a sorted comma-separated set.
   void merge(const RegionModel& other);
+
+ private:
+  double bin_deg_ = 2.0;
+  int zeta_bins_ = 90, omega_bins_ = 180;
 };
+
+// Geometry of the (zeta, omega) grid with cells of `bin_deg` degrees (180 / bin_deg rows, 360 / bin_deg
+// columns; cell (z, w) covers zeta in [z*bin, (z+1)*bin], omega in [w*bin, (w+1)*bin)).
+// Area of a cell of row z on the unit sphere (steradians): bin_rad * (cos(z*bin) - cos((z+1)*bin)).
+double cell_area_sr(double bin_deg, int zeta_row);
+// Great-circle angle (degrees) between the directions with spherical coordinates (zeta1, omega1) and
+// (zeta2, omega2) (zeta is a polar angle, omega an azimuth); haversine form, exact near 0.
+double angular_distance_deg(double zeta1_deg, double omega1_deg, double zeta2_deg, double omega2_deg);
+
+// The model commands use when none is given: $VTMOTION_MODEL if set (returned even if missing, so the
+// error names it), else the first existing of <exe dir>/../constraints/default-model.json,
+// <exe dir>/constraints/default-model.json, <exe dir>/../share/vtmotion/default-model.json and the
+// source tree's constraints/default-model.json (compile definition). `executable` defaults to
+// /proc/self/exe. nullopt when none exists.
+std::optional<std::filesystem::path> default_model_path(const std::filesystem::path& executable = {});
+// read_region_model(default_model_path()); throws Error naming the places searched when there is none.
+RegionModel read_default_model();
 
 // JSON file format (documented in constraints/README.md). Throws ParseError on bad files.
 void write_region_model(const RegionModel& model, const std::filesystem::path& path);
@@ -64,10 +90,20 @@ class FeasibleRegion {
  public:
   FeasibleRegion() = default;
   FeasibleRegion(const JointHistogram& h, const RegionModel& model, const FeasibleRegionOptions& options = {});
+  // Whether the cell holding (zeta, omega) is inside. A NaN omega (undefined on the axis) with zeta in
+  // the first or last row is taken as that pole (inside when any cell of the row is); other NaN: false.
   bool contains(double zeta_deg, double omega_deg) const;
   // Angular distance (degrees, on the sphere) from the direction (zeta, omega) to the nearest
   // inside cell; 0 when inside.
+  // Precisely: max(0, min over inside cells of the great-circle angle to the cell centre - bin/2);
+  // +infinity when the region is empty; NaN for NaN input (NaN omega in a pole row: as in contains()).
   double distance_outside_deg(double zeta_deg, double omega_deg) const;
+  // Signed: -(distance to the nearest outside cell centre - bin/2, at least 0) inside, distance_outside_deg
+  // outside. (Added for solvers; piecewise smooth, not differentiable on cell borders.)
+  double signed_distance_deg(double zeta_deg, double omega_deg) const;
+  int inside_cell_count() const { return inside_count_; }
+  double density_threshold() const { return threshold_; }  // smallest density (smoothed count / sr) kept
+  double mass() const { return mass_; }                    // total smoothed mass (= histogram total)
   double share_of_square() const;  // share of plot cells inside
   double share_of_sphere() const;  // share of sphere area inside (cells weighted by their area)
   int zeta_bins() const { return zeta_bins_; }
@@ -81,6 +117,17 @@ class FeasibleRegion {
   double bin_deg_ = 2.0;
   std::vector<std::uint8_t> inside_;
   std::vector<double> smoothed_;
+  int inside_count_ = 0;
+  double threshold_ = 0, mass_ = 0;
+  // Per zeta row: sorted omega columns of inside cells and of outside cells (nearest-cell queries).
+  std::vector<std::vector<int>> inside_cols_, outside_cols_;
+  double nearest_deg(double zeta_deg, double omega_deg, bool want_inside) const;
 };
+
+// Smoothing alone (the first step of FeasibleRegion): counts (zeta_bins * omega_bins, row-major) spread
+// with a Gaussian kernel of angular standard deviation sigma_deg on the sphere, truncated at 3 sigma;
+// each cell's count is shared among cells in proportion to kernel(distance between centres) * cell area,
+// normalised so the total is preserved. sigma_deg <= 0 copies the counts.
+std::vector<double> smooth_on_sphere(const std::vector<std::uint64_t>& counts, double bin_deg, double sigma_deg);
 
 }  // namespace vtmotion

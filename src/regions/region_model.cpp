@@ -1,0 +1,436 @@
+// Region model: per-joint (zeta, omega) histograms, merging, and the JSON file format
+// (constraints/README.md describes the format).
+#include "vtmotion/region_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string_view>
+
+#include "vtmotion/bvh.hpp"
+#include "vtmotion/error.hpp"
+
+namespace vtmotion {
+
+std::uint64_t JointHistogram::total() const {
+  std::uint64_t t = 0;
+  for (std::uint64_t c : counts) t += c;
+  return t;
+}
+
+namespace {
+
+int bins_for(double bin_deg) {
+  if (!(bin_deg > 0.0) || !(bin_deg <= 90.0))
+    throw Error("bin size must be in (0, 90] degrees, got " + std::to_string(bin_deg));
+  const double n = 180.0 / bin_deg;
+  const double r = std::round(n);
+  if (std::abs(n - r) > 1e-9 * r || r > 18000)
+    throw Error("bin size must divide 180 degrees into at most 18000 rows, got " + std::to_string(bin_deg));
+  return static_cast<int>(r);
+}
+
+}  // namespace
+
+RegionModel::RegionModel(double bin_deg) : bin_deg_(bin_deg) {
+  zeta_bins_ = bins_for(bin_deg);
+  omega_bins_ = 2 * zeta_bins_;
+}
+
+int RegionModel::zeta_bin(double zeta_deg) const {
+  if (!std::isfinite(zeta_deg)) return -1;
+  const int z = static_cast<int>(std::floor(zeta_deg / bin_deg_));
+  return std::clamp(z, 0, zeta_bins_ - 1);
+}
+
+int RegionModel::omega_bin(double omega_deg) const {
+  if (!std::isfinite(omega_deg)) return -1;
+  double w = std::fmod(omega_deg, 360.0);
+  if (w < 0) w += 360.0;
+  int c = static_cast<int>(std::floor(w / bin_deg_));
+  if (c >= omega_bins_) c -= omega_bins_;  // w within rounding of 360
+  if (c < 0) c = 0;
+  return c;
+}
+
+bool RegionModel::add(JointHistogram& h, double zeta_deg, double omega_deg) const {
+  const int z = zeta_bin(zeta_deg), w = omega_bin(omega_deg);
+  if (z < 0 || w < 0) return false;
+  ++h.counts[static_cast<std::size_t>(z) * omega_bins_ + w];
+  return true;
+}
+
+JointHistogram* RegionModel::find(const std::string& joint) {
+  for (auto& j : joints)
+    if (j.joint == joint) return &j;
+  return nullptr;
+}
+
+const JointHistogram* RegionModel::find(const std::string& joint) const {
+  for (const auto& j : joints)
+    if (j.joint == joint) return &j;
+  return nullptr;
+}
+
+JointHistogram& RegionModel::get_or_add(const std::string& joint, const std::array<std::string, 3>& refs, bool buildable) {
+  if (JointHistogram* h = find(joint)) {
+    if (h->refs != refs)
+      throw Error("joint " + joint + ": references " + h->refs[0] + ", " + h->refs[1] + ", " + h->refs[2] +
+                  " in the model but " + refs[0] + ", " + refs[1] + ", " + refs[2] + " here");
+    return *h;
+  }
+  JointHistogram h;
+  h.joint = joint;
+  h.refs = refs;
+  h.buildable = buildable;
+  h.counts.assign(static_cast<std::size_t>(zeta_bins_) * omega_bins_, 0);
+  joints.push_back(std::move(h));
+  return joints.back();
+}
+
+namespace {
+std::string merge_profiles(const std::string& a, const std::string& b) {
+  std::set<std::string> names;
+  for (const std::string* s : {&a, &b}) {
+    std::size_t start = 0;
+    while (start <= s->size()) {
+      std::size_t end = s->find(',', start);
+      if (end == std::string::npos) end = s->size();
+      std::string n = s->substr(start, end - start);
+      while (!n.empty() && n.front() == ' ') n.erase(n.begin());
+      while (!n.empty() && n.back() == ' ') n.pop_back();
+      if (!n.empty()) names.insert(n);
+      start = end + 1;
+    }
+  }
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ",") + n;
+  return out;
+}
+}  // namespace
+
+void RegionModel::merge(const RegionModel& other) {
+  if (other.zeta_bins_ != zeta_bins_ || other.omega_bins_ != omega_bins_)
+    throw Error("cannot merge models with different bin sizes (" + std::to_string(bin_deg_) + " and " +
+                std::to_string(other.bin_deg_) + " degrees)");
+  for (const auto& oh : other.joints) {
+    if (const JointHistogram* mine = find(oh.joint); mine && mine->buildable != oh.buildable)
+      throw Error("joint " + oh.joint + " is buildable in one model and verify-only in the other");
+    JointHistogram& h = get_or_add(oh.joint, oh.refs, oh.buildable);
+    for (std::size_t i = 0; i < h.counts.size(); ++i) h.counts[i] += oh.counts[i];
+  }
+  profile = merge_profiles(profile, other.profile);
+  provenance.inputs.insert(provenance.inputs.end(), other.provenance.inputs.begin(), other.provenance.inputs.end());
+  provenance.frames += other.provenance.frames;
+  provenance.files += other.provenance.files;
+  provenance.files_failed += other.provenance.files_failed;
+}
+
+// ---------------------------------------------------------------------------------------------
+// JSON
+
+namespace {
+
+std::string quoted(const std::string& s) { return nlohmann::json(s).dump(); }
+
+}  // namespace
+
+std::string region_model_to_json(const RegionModel& m) {
+  std::string o;
+  o.reserve(1 << 20);
+  o += "{\n  \"format\": \"vtmotion-regions\",\n  \"version\": ";
+  o += std::to_string(RegionModel::kFormatVersion);
+  o += ",\n  \"bin_deg\": ";
+  append_number(o, m.bin_deg());
+  o += ",\n  \"zeta_bins\": " + std::to_string(m.zeta_bins());
+  o += ",\n  \"omega_bins\": " + std::to_string(m.omega_bins());
+  o += ",\n  \"counts_layout\": \"sparse [zeta_bin, omega_bin, count]\"";
+  o += ",\n  \"profile\": " + quoted(m.profile);
+  const auto& p = m.provenance;
+  o += ",\n  \"provenance\": {\n    \"tool_version\": " + quoted(p.tool_version);
+  o += ",\n    \"date\": " + quoted(p.date);
+  o += ",\n    \"frames\": " + std::to_string(p.frames);
+  o += ",\n    \"files\": " + std::to_string(p.files);
+  o += ",\n    \"files_failed\": " + std::to_string(p.files_failed);
+  o += ",\n    \"inputs\": [";
+  for (std::size_t i = 0; i < p.inputs.size(); ++i) o += (i ? ",\n      " : "\n      ") + quoted(p.inputs[i]);
+  o += p.inputs.empty() ? "]" : "\n    ]";
+  o += "\n  },\n  \"joints\": [";
+  for (std::size_t k = 0; k < m.joints.size(); ++k) {
+    const JointHistogram& h = m.joints[k];
+    o += k ? ",\n    {" : "\n    {";
+    o += "\"name\": " + quoted(h.joint) + ", \"refs\": [" + quoted(h.refs[0]) + ", " + quoted(h.refs[1]) + ", " +
+         quoted(h.refs[2]) + "], \"buildable\": " + (h.buildable ? "true" : "false") +
+         ", \"total\": " + std::to_string(h.total()) + ",\n     \"counts\": [";
+    bool first = true;
+    for (int z = 0; z < m.zeta_bins(); ++z) {
+      bool row_started = false;
+      for (int w = 0; w < m.omega_bins(); ++w) {
+        const std::uint64_t c = h.counts[static_cast<std::size_t>(z) * m.omega_bins() + w];
+        if (c == 0) continue;
+        if (!first) o += ',';
+        if (!row_started) o += "\n      ";
+        row_started = true;
+        first = false;
+        o += '[' + std::to_string(z) + ',' + std::to_string(w) + ',' + std::to_string(c) + ']';
+      }
+    }
+    o += first ? "]}" : "\n     ]}";
+  }
+  o += m.joints.empty() ? "]\n}\n" : "\n  ]\n}\n";
+  return o;
+}
+
+void write_region_model(const RegionModel& model, const std::filesystem::path& path) {
+  write_text_file_atomic(path, region_model_to_json(model));
+}
+
+namespace {
+
+// Converts a byte offset into 1-based line and column (columns count bytes).
+SourceLocation location_of(const std::string& text, std::size_t offset, const std::string& file) {
+  offset = std::min(offset, text.size());
+  int line = 1;
+  std::size_t line_start = 0;
+  for (std::size_t i = 0; i < offset; ++i)
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  return {file, line, static_cast<int>(offset - line_start) + 1};
+}
+
+// Finds the byte offset of the value at a JSON pointer path in (already validated) JSON text, so
+// errors about content point at the right place. Tokens are object keys or array indices.
+class JsonLocator {
+ public:
+  explicit JsonLocator(const std::string& t) : t_(t) {}
+  std::size_t find(const std::vector<std::string>& path) {
+    i_ = 0;
+    ws();
+    for (const auto& tok : path) {
+      if (i_ >= t_.size()) return t_.size();
+      if (t_[i_] == '{') {
+        ++i_;
+        bool found = false;
+        while (true) {
+          ws();
+          if (i_ >= t_.size() || t_[i_] == '}') break;
+          const std::string key = str();
+          ws();
+          if (i_ < t_.size() && t_[i_] == ':') ++i_;
+          ws();
+          if (key == tok) {
+            found = true;
+            break;
+          }
+          skip_value();
+          ws();
+          if (i_ < t_.size() && t_[i_] == ',') ++i_;
+        }
+        if (!found) return i_;
+      } else if (t_[i_] == '[') {
+        ++i_;
+        const long idx = std::strtol(tok.c_str(), nullptr, 10);
+        for (long k = 0; k < idx; ++k) {
+          ws();
+          if (i_ >= t_.size() || t_[i_] == ']') return i_;
+          skip_value();
+          ws();
+          if (i_ < t_.size() && t_[i_] == ',') ++i_;
+        }
+        ws();
+      } else {
+        return i_;
+      }
+    }
+    return i_;
+  }
+
+ private:
+  void ws() {
+    while (i_ < t_.size() && (t_[i_] == ' ' || t_[i_] == '\n' || t_[i_] == '\r' || t_[i_] == '\t')) ++i_;
+  }
+  std::string str() {
+    const std::size_t start = i_;
+    if (i_ >= t_.size() || t_[i_] != '"') return {};
+    ++i_;
+    while (i_ < t_.size() && t_[i_] != '"') i_ += t_[i_] == '\\' ? 2 : 1;
+    ++i_;
+    try {
+      return nlohmann::json::parse(t_.substr(start, i_ - start)).get<std::string>();
+    } catch (const std::exception&) {
+      return {};
+    }
+  }
+  void skip_value() {
+    ws();
+    if (i_ >= t_.size()) return;
+    const char c = t_[i_];
+    if (c == '"') {
+      str();
+    } else if (c == '{' || c == '[') {
+      int depth = 0;
+      while (i_ < t_.size()) {
+        const char d = t_[i_];
+        if (d == '"') {
+          str();
+          continue;
+        }
+        if (d == '{' || d == '[') ++depth;
+        if (d == '}' || d == ']') --depth;
+        ++i_;
+        if (depth == 0) return;
+      }
+    } else {
+      while (i_ < t_.size() && t_[i_] != ',' && t_[i_] != '}' && t_[i_] != ']' && t_[i_] != ' ' && t_[i_] != '\n') ++i_;
+    }
+  }
+  const std::string& t_;
+  std::size_t i_ = 0;
+};
+
+class ModelReader {
+ public:
+  ModelReader(const std::string& text, const std::string& file) : text_(text), file_(file) {}
+
+  [[noreturn]] void fail(const std::vector<std::string>& path, const std::string& message) const {
+    std::string pointer;
+    for (const auto& p : path) pointer += '/' + p;
+    JsonLocator loc(text_);
+    throw ParseError(location_of(text_, loc.find(path), file_), (pointer.empty() ? "" : pointer + ": ") + message);
+  }
+
+  const nlohmann::json& member(const nlohmann::json& obj, const std::vector<std::string>& path, const char* key,
+                               bool required = true) const {
+    static const nlohmann::json null_value;
+    auto it = obj.find(key);
+    if (it == obj.end()) {
+      if (required) fail(path, std::string("missing \"") + key + "\"");
+      return null_value;
+    }
+    return *it;
+  }
+
+  std::uint64_t uint(const nlohmann::json& v, const std::vector<std::string>& path) const {
+    if (!v.is_number_unsigned()) {
+      if (v.is_number_integer()) fail(path, "must not be negative");
+      fail(path, std::string("expected a non-negative integer, got ") + v.type_name());
+    }
+    return v.get<std::uint64_t>();
+  }
+
+  std::string string(const nlohmann::json& v, const std::vector<std::string>& path) const {
+    if (!v.is_string()) fail(path, std::string("expected a string, got ") + v.type_name());
+    return v.get<std::string>();
+  }
+
+  RegionModel read() {
+    nlohmann::json doc;
+    try {
+      doc = nlohmann::json::parse(text_);
+    } catch (const nlohmann::json::parse_error& e) {
+      // e.byte is the 1-based index of the last character read.
+      std::string msg = e.what();
+      if (auto p = msg.find("syntax error"); p != std::string::npos) msg = msg.substr(p);
+      else if (auto q = msg.find("] "); q != std::string::npos) msg = msg.substr(q + 2);
+      throw ParseError(location_of(text_, e.byte > 0 ? e.byte - 1 : 0, file_), "invalid JSON: " + msg);
+    }
+    if (!doc.is_object()) fail({}, "a region model is a JSON object");
+    const auto& fmt_v = member(doc, {"format"}, "format");
+    if (!fmt_v.is_string() || fmt_v.get<std::string>() != "vtmotion-regions")
+      fail({"format"}, "not a vtmotion region model (\"format\" must be \"vtmotion-regions\")");
+    const std::uint64_t version = uint(member(doc, {}, "version"), {"version"});
+    if (version != static_cast<std::uint64_t>(RegionModel::kFormatVersion))
+      fail({"version"}, "format version " + std::to_string(version) + " is not supported (this program reads version " +
+                            std::to_string(RegionModel::kFormatVersion) + ")");
+    const auto& bin_v = member(doc, {}, "bin_deg");
+    if (!bin_v.is_number()) fail({"bin_deg"}, "expected a number");
+    std::optional<RegionModel> model;
+    try {
+      model.emplace(bin_v.get<double>());
+    } catch (const Error& e) {
+      fail({"bin_deg"}, e.what());
+    }
+    RegionModel& m = *model;
+    if (doc.contains("zeta_bins") && uint(doc["zeta_bins"], {"zeta_bins"}) != static_cast<std::uint64_t>(m.zeta_bins()))
+      fail({"zeta_bins"}, "does not match bin_deg (expected " + std::to_string(m.zeta_bins()) + ")");
+    if (doc.contains("omega_bins") && uint(doc["omega_bins"], {"omega_bins"}) != static_cast<std::uint64_t>(m.omega_bins()))
+      fail({"omega_bins"}, "does not match bin_deg (expected " + std::to_string(m.omega_bins()) + ")");
+    if (doc.contains("counts_layout") && string(doc["counts_layout"], {"counts_layout"}).rfind("sparse", 0) != 0)
+      fail({"counts_layout"}, "only the sparse layout is supported");
+    if (doc.contains("profile")) m.profile = string(doc["profile"], {"profile"});
+    if (doc.contains("provenance")) {
+      const auto& p = doc["provenance"];
+      if (!p.is_object()) fail({"provenance"}, "expected an object");
+      auto& pv = m.provenance;
+      if (p.contains("tool_version")) pv.tool_version = string(p["tool_version"], {"provenance", "tool_version"});
+      if (p.contains("date")) pv.date = string(p["date"], {"provenance", "date"});
+      if (p.contains("frames")) pv.frames = uint(p["frames"], {"provenance", "frames"});
+      if (p.contains("files")) pv.files = uint(p["files"], {"provenance", "files"});
+      if (p.contains("files_failed")) pv.files_failed = uint(p["files_failed"], {"provenance", "files_failed"});
+      if (p.contains("inputs")) {
+        const auto& in = p["inputs"];
+        if (!in.is_array()) fail({"provenance", "inputs"}, "expected an array of file names");
+        for (std::size_t i = 0; i < in.size(); ++i) pv.inputs.push_back(string(in[i], {"provenance", "inputs", std::to_string(i)}));
+      }
+    }
+    const auto& joints = member(doc, {}, "joints");
+    if (!joints.is_array()) fail({"joints"}, "expected an array");
+    m.joints.reserve(joints.size());
+    for (std::size_t k = 0; k < joints.size(); ++k) {
+      const std::string ks = std::to_string(k);
+      const auto& j = joints[k];
+      if (!j.is_object()) fail({"joints", ks}, "expected an object");
+      const std::string name = string(member(j, {"joints", ks}, "name"), {"joints", ks, "name"});
+      if (name.empty()) fail({"joints", ks, "name"}, "empty joint name");
+      if (m.find(name)) fail({"joints", ks, "name"}, "joint " + name + " appears twice");
+      const auto& refs_v = member(j, {"joints", ks}, "refs");
+      if (!refs_v.is_array() || refs_v.size() != 3) fail({"joints", ks, "refs"}, "expected three reference joint names");
+      std::array<std::string, 3> refs;
+      for (int r = 0; r < 3; ++r) refs[r] = string(refs_v[r], {"joints", ks, "refs", std::to_string(r)});
+      bool buildable = false;
+      if (j.contains("buildable")) {
+        if (!j["buildable"].is_boolean()) fail({"joints", ks, "buildable"}, "expected true or false");
+        buildable = j["buildable"].get<bool>();
+      }
+      JointHistogram& h = m.get_or_add(name, refs, buildable);
+      const auto& counts = member(j, {"joints", ks}, "counts");
+      if (!counts.is_array()) fail({"joints", ks, "counts"}, "expected an array of [zeta_bin, omega_bin, count]");
+      for (std::size_t c = 0; c < counts.size(); ++c) {
+        const std::vector<std::string> at{"joints", ks, "counts", std::to_string(c)};
+        const auto& t = counts[c];
+        if (!t.is_array() || t.size() != 3) fail(at, "expected [zeta_bin, omega_bin, count]");
+        const std::uint64_t z = uint(t[0], at), w = uint(t[1], at), n = uint(t[2], at);
+        if (z >= static_cast<std::uint64_t>(m.zeta_bins()))
+          fail(at, "zeta_bin " + std::to_string(z) + " out of range [0, " + std::to_string(m.zeta_bins()) + ")");
+        if (w >= static_cast<std::uint64_t>(m.omega_bins()))
+          fail(at, "omega_bin " + std::to_string(w) + " out of range [0, " + std::to_string(m.omega_bins()) + ")");
+        std::uint64_t& cell = h.counts[z * static_cast<std::uint64_t>(m.omega_bins()) + w];
+        if (cell != 0) fail(at, "cell [" + std::to_string(z) + ", " + std::to_string(w) + "] listed twice");
+        cell = n;
+      }
+      if (j.contains("total") && uint(j["total"], {"joints", ks, "total"}) != h.total())
+        fail({"joints", ks, "total"}, "total " + std::to_string(j["total"].get<std::uint64_t>()) +
+                                          " differs from the sum of the counts " + std::to_string(h.total()));
+    }
+    return std::move(*model);
+  }
+
+ private:
+  const std::string& text_;
+  const std::string& file_;
+};
+
+}  // namespace
+
+RegionModel region_model_from_json(const std::string& text, const std::string& file_name) {
+  return ModelReader(text, file_name).read();
+}
+
+RegionModel read_region_model(const std::filesystem::path& path) {
+  return region_model_from_json(read_text_file(path), path.string());
+}
+
+}  // namespace vtmotion

@@ -1,0 +1,540 @@
+// Agreement with real client programs (Blender, three.js, Assimp) that read BVH.
+//
+// - ClientsBlenderFixture: our forward kinematics of real files against world positions that
+//   Blender's own importer computed (tests/fixtures/blender/, made by tools/make_blender_fixture.sh;
+//   Blender is too big for CI, so it is checked against stored output).
+// - ClientsThreeJs / ClientsAssimp: our write_bvh output of real files, loaded live by three.js's
+//   BVHLoader (in Node) and by libassimp through the probes in <shared>/tools/clients/, must give the
+//   world positions of our own FK of the ORIGINAL file to 1e-4 file units per 100 units of rig size
+//   (the clients keep keys in float32, Assimp also computes in float32). three.js is run plain
+//   (its BVHLoader adds OFFSET to position channels, our writer puts OFFSET 0 on every joint with
+//   position channels, so plain three.js must agree) and without the
+//   probe's name sanitising (our writer's sanitize_names must make Mixamo names bindable itself).
+// - ClientsBlenderLive: the same with Blender, opt-in (VTMOTION_BLENDER_LIVE=1), never in CI.
+//
+// Missing clients make the tests skip with a message; with VTMOTION_REQUIRE_CLIENTS=1 in the
+// environment (CI) a missing client is a failure instead. three.js is found in $VTMOTION_THREE_DIR
+// (a folder with build/three.module.js, or an npm prefix holding node_modules/three), else in
+// <build folder>/threejs, else /tmp/threejs-client. tools/install_clients.sh installs everything.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "vtmotion/bvh.hpp"
+#include "vtmotion/kinematics.hpp"
+
+namespace fs = std::filesystem;
+using vtmotion::MotionFile;
+using vtmotion::Skeleton;
+
+namespace {
+
+const fs::path kShared = VTMOTION_SHARED_DIR;
+const fs::path kProbes = fs::path(VTMOTION_SHARED_DIR "/tools/clients");
+const fs::path kFixtures = fs::path(VTMOTION_SOURCE_DIR) / "tests" / "fixtures" / "blender";
+
+// Skips (or fails when VTMOTION_REQUIRE_CLIENTS=1) with the reason.
+#define CLIENT_REQUIRE(reason)                                                                     \
+  do {                                                                                             \
+    const std::optional<std::string> why_ = (reason);                                              \
+    if (why_) {                                                                                    \
+      const char* req_ = std::getenv("VTMOTION_REQUIRE_CLIENTS");                                  \
+      if (req_ && std::string(req_) == "1") FAIL() << *why_ << " (VTMOTION_REQUIRE_CLIENTS=1)";    \
+      GTEST_SKIP() << *why_;                                                                       \
+    }                                                                                              \
+  } while (0)
+
+#define REQUIRE_SHARED()                                                                     \
+  do {                                                                                       \
+    if (!fs::exists(kShared / "data")) GTEST_SKIP() << kShared << " not found (shared data)"; \
+  } while (0)
+
+std::string quote(const fs::path& p) {
+  std::string s = "'";
+  for (char c : p.string()) {
+    if (c == '\'')
+      s += "'\\''";
+    else
+      s += c;
+  }
+  return s + "'";
+}
+
+// Runs a shell command with stdout+stderr into `log`; returns the exit status (-1 if not exited).
+int run(const std::string& command, const fs::path& log) {
+  const std::string full = command + " > " + quote(log) + " 2>&1";
+  const int status = std::system(full.c_str());
+  if (status == -1 || !WIFEXITED(status)) return -1;
+  return WEXITSTATUS(status);
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool on_path(const std::string& program) {
+  return std::system(("command -v " + program + " > /dev/null 2>&1").c_str()) == 0;
+}
+
+// A temporary folder removed at scope exit.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::random_device rd;
+    path = fs::temp_directory_path() /
+           ("vtmotion_clients_" + std::to_string(::getpid()) + "_" + std::to_string(rd()));
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+};
+
+using Key = std::pair<int, std::string>;  // (frame, joint or "<joint>_EndSite[N]")
+using Positions = std::map<Key, Eigen::Vector3d>;
+
+// Reads a probe CSV "frame,joint,x,y,z".
+Positions read_probe_csv(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path.string());
+  Positions out;
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("frame,joint,x,y,z", 0) != 0) throw std::runtime_error(path.string() + ": unexpected header '" + line + "'");
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    // The joint name is between the first comma and the third comma from the end.
+    const size_t c1 = line.find(',');
+    const size_t c4 = line.rfind(',');
+    const size_t c3 = c4 == std::string::npos || c4 == 0 ? std::string::npos : line.rfind(',', c4 - 1);
+    const size_t c2 = c3 == std::string::npos || c3 == 0 ? std::string::npos : line.rfind(',', c3 - 1);
+    if (c1 == std::string::npos || c2 == std::string::npos || c2 < c1)
+      throw std::runtime_error(path.string() + ": bad line '" + line + "'");
+    const int frame = std::stoi(line.substr(0, c1));
+    const std::string joint = line.substr(c1 + 1, c2 - c1 - 1);
+    const Eigen::Vector3d p(std::stod(line.substr(c2 + 1, c3 - c2 - 1)), std::stod(line.substr(c3 + 1, c4 - c3 - 1)),
+                            std::stod(line.substr(c4 + 1)));
+    if (!out.emplace(Key{frame, joint}, p).second)
+      throw std::runtime_error(path.string() + ": duplicate row for frame " + std::to_string(frame) + " " + joint);
+  }
+  return out;
+}
+
+std::string end_site_name(const std::string& joint, int k) {
+  return joint + "_EndSite" + (k == 0 ? std::string() : std::to_string(k + 1));
+}
+
+// Our FK of `m` for frames [begin, end). Joint i is reported as names[i]. With end_sites, the End
+// Sites are added as the probes name them; `writer_end_sites` adds the zero End Site write_bvh puts on
+// a leaf joint that had none.
+Positions our_positions(const MotionFile& m, const std::vector<std::string>& names, int begin, int end,
+                        bool end_sites, bool writer_end_sites) {
+  const Skeleton& sk = m.skeleton;
+  Positions out;
+  vtmotion::KinematicsWorkspace<double> ws;
+  ws.resize(sk.joint_count());
+  for (int f = begin; f < end; ++f) {
+    vtmotion::forward_kinematics_fast(sk, m.motion.frame(f).data(), ws);
+    for (int i = 0; i < sk.joint_count(); ++i) {
+      out[{f, names[i]}] = ws.world_position[i];
+      if (!end_sites) continue;
+      std::vector<Eigen::Vector3d> ends = sk.joint(i).end_sites;
+      if (writer_end_sites && ends.empty() && sk.children(i).empty()) ends.emplace_back(Eigen::Vector3d::Zero());
+      for (int k = 0; k < static_cast<int>(ends.size()); ++k)
+        out[{f, end_site_name(names[i], k)}] = ws.world_position[i] + ws.world_from_joint_rotation[i] * ends[k];
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> joint_names(const Skeleton& sk) {
+  std::vector<std::string> n;
+  for (const auto& j : sk.joints()) n.push_back(j.name);
+  return n;
+}
+
+struct Agreement {
+  double max_diff = 0;
+  Key worst;
+  int matched = 0;
+  std::vector<Key> only_ours, only_client;
+};
+
+Agreement compare(const Positions& ours, const Positions& client) {
+  Agreement a;
+  for (const auto& [k, p] : ours) {
+    auto it = client.find(k);
+    if (it == client.end()) {
+      a.only_ours.push_back(k);
+      continue;
+    }
+    ++a.matched;
+    const double d = (it->second - p).cwiseAbs().maxCoeff();
+    if (!(d <= a.max_diff)) {  // also catches NaN
+      a.max_diff = d;
+      a.worst = k;
+    }
+  }
+  for (const auto& [k, p] : client)
+    if (!ours.count(k)) a.only_client.push_back(k);
+  return a;
+}
+
+std::string describe(const Agreement& a) {
+  std::ostringstream s;
+  s << "max |diff| " << a.max_diff << " at frame " << a.worst.first << " " << a.worst.second << ", " << a.matched
+    << " rows matched";
+  if (!a.only_ours.empty())
+    s << "; " << a.only_ours.size() << " rows missing in the client, e.g. frame " << a.only_ours[0].first << " "
+      << a.only_ours[0].second;
+  if (!a.only_client.empty())
+    s << "; " << a.only_client.size() << " extra client rows, e.g. frame " << a.only_client[0].first << " "
+      << a.only_client[0].second;
+  return s.str();
+}
+
+void expect_agreement(const Positions& ours, const Positions& client, double tol, const std::string& what) {
+  const Agreement a = compare(ours, client);
+  std::printf("[ clients  ] %s: %s (tolerance %g)\n", what.c_str(), describe(a).c_str(), tol);
+  EXPECT_TRUE(a.only_ours.empty() && a.only_client.empty()) << what << ": " << describe(a);
+  EXPECT_GT(a.matched, 0) << what;
+  EXPECT_LE(a.max_diff, tol) << what << ": " << describe(a);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Blender, against the stored fixture.
+
+struct Fixture {
+  std::string csv, source;
+  int begin = 0, end = 0;
+  bool quaternion = false, end_sites = false;
+};
+
+std::vector<Fixture> read_manifest() {
+  std::ifstream in(kFixtures / "fixtures.txt");
+  std::vector<Fixture> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    Fixture f;
+    std::string frames, opt;
+    ls >> f.csv >> f.source >> frames;
+    const size_t colon = frames.find(':');
+    if (colon == std::string::npos) throw std::runtime_error("fixtures.txt: bad frames '" + frames + "'");
+    f.begin = std::stoi(frames.substr(0, colon));
+    f.end = std::stoi(frames.substr(colon + 1));
+    while (ls >> opt) {
+      if (opt == "--quaternion")
+        f.quaternion = true;
+      else if (opt == "--end-sites")
+        f.end_sites = true;
+      else
+        throw std::runtime_error("fixtures.txt: unknown option '" + opt + "'");
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
+TEST(ClientsBlenderFixture, OurKinematicsMatchesBlendersImporter) {
+  REQUIRE_SHARED();
+  const std::vector<Fixture> fixtures = read_manifest();
+  ASSERT_GE(fixtures.size(), 4u) << "tests/fixtures/blender/fixtures.txt missing or short";
+  for (const Fixture& fx : fixtures) {
+    SCOPED_TRACE(fx.csv);
+    const MotionFile m = vtmotion::read_bvh(kShared / "data" / fx.source);
+    ASSERT_LE(fx.end, m.motion.frame_count);
+    const Positions client = read_probe_csv(kFixtures / fx.csv);
+    const Positions ours = our_positions(m, joint_names(m.skeleton), fx.begin, fx.end, fx.end_sites, false);
+    // README of the probes: Blender keeps float32; QUATERNION mode agrees to 2e-3 file units, the
+    // default NATIVE mode (bone-local Euler in float32, bad near +-90 degrees) to 1e-2.
+    const double tol = fx.quaternion ? 2e-3 : 1e-2;
+    expect_agreement(ours, client, tol,
+                     "Blender " + std::string(fx.quaternion ? "QUATERNION" : "NATIVE") + " " + fx.source + " frames " +
+                         std::to_string(fx.begin) + ":" + std::to_string(fx.end));
+  }
+}
+
+// The NATIVE fixture is the window around the largest Blender NATIVE error on that file (Hand_R,
+// frame 1140, about 8.7e-3 cm): if our FK were right to only 1e-2 this would not show it, so check
+// the quaternion import is tighter on the same file, as the probe README claims.
+TEST(ClientsBlenderFixture, QuaternionImportIsTighterThanNative) {
+  REQUIRE_SHARED();
+  const std::vector<Fixture> fixtures = read_manifest();
+  double native = -1, quaternion = -1;
+  for (const Fixture& fx : fixtures) {
+    if (fx.source != "bandai-namco/dataset-1_dance-short_normal_001.bvh") continue;
+    const MotionFile m = vtmotion::read_bvh(kShared / "data" / fx.source);
+    const Agreement a = compare(our_positions(m, joint_names(m.skeleton), fx.begin, fx.end, false, false),
+                                read_probe_csv(kFixtures / fx.csv));
+    (fx.quaternion ? quaternion : native) = a.max_diff;
+  }
+  ASSERT_GE(native, 0) << "no NATIVE fixture for the Bandai dance file";
+  ASSERT_GE(quaternion, 0) << "no QUATERNION fixture for the Bandai dance file";
+  EXPECT_GT(native, 1e-3);  // Blender's own float32 Euler error is visible there
+  EXPECT_LT(quaternion, 2e-3);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Live clients on our written files.
+
+struct Case {
+  const char* source;  // under shared/data
+  bool sanitize = false;
+  const char* order = nullptr;  // rewrite every joint in this order
+  int frames = 30;              // compare the last `frames` frames (all if fewer)
+};
+
+const Case kCases[] = {
+    {"cmu-mb/02_01.bvh"},                                        // CMU, root OFFSET 0
+    {"cmu-daz/02_03.bvh"},                                       // Daz names, ZYX root, ZXY joints
+    {"bandai-namco/dataset-2_wave-both-hands_youthful_001.bvh"},  // 6 channels on every joint, cm
+    {"other-rigs/Malcolm_Gangnam-Style.bvh", true},               // mixamorig: names, root OFFSET != 0
+    {"other-rigs/samba_dancing.bvh", true},                       // four rotation orders, Beta: names
+    {"other-rigs/samba_dancing.bvh", true, "ZXY"},                // the same, every joint converted to ZXY
+    {"other-rigs/Crabnew_Crab-dance-long.bvh"},                   // crab, metres, root OFFSET != 0
+    {"other-rigs/Geno_stance.bvh"},                               // CRLF, 6 channels everywhere, 2 frames
+    {"other-rigs/test_mocapbank.bvh"},                            // CRLF, ZXY
+};
+
+std::string case_name(const Case& c) {
+  std::string s = c.source;
+  if (c.sanitize) s += " (sanitize_names)";
+  if (c.order) s += std::string(" (order ") + c.order + ")";
+  return s;
+}
+
+// Our output file of a case, plus what the clients must report for it.
+struct Written {
+  fs::path bvh;
+  MotionFile original;
+  std::vector<std::string> names;  // output name of each original joint
+  int begin = 0, end = 0;          // compared frames
+  int end_site_count = 0;          // End Sites in the written file
+};
+
+Written write_case(const Case& c, const fs::path& dir) {
+  Written w;
+  w.original = vtmotion::read_bvh(kShared / "data" / c.source);
+  vtmotion::BvhWriteOptions opt;
+  opt.sanitize_names = c.sanitize;
+  if (c.order) opt.order = vtmotion::parse_euler_order(c.order);
+  const std::string text = vtmotion::write_bvh(w.original.skeleton, w.original.motion, opt);
+  w.bvh = dir / (fs::path(c.source).stem().string() + ".out.bvh");
+  vtmotion::write_text_file_atomic(w.bvh, text);
+  // The writer keeps the joints in order; its names are read back from the file itself.
+  const MotionFile back = vtmotion::parse_bvh(text, w.bvh.string());
+  if (back.skeleton.joint_count() != w.original.skeleton.joint_count())
+    throw std::runtime_error("write_bvh changed the joint count");
+  w.names = joint_names(back.skeleton);
+  for (const auto& j : back.skeleton.joints()) w.end_site_count += static_cast<int>(j.end_sites.size());
+  w.end = w.original.motion.frame_count;
+  w.begin = std::max(0, w.end - c.frames);
+  return w;
+}
+
+// Tolerance for three.js and Assimp: 1e-4 file units (the probe README's figure) per 100 units of
+// rig size. Both clients compute in float32 (relative rounding 6e-8 per operation, tens of
+// operations along a chain); Assimp reaches 1.3e-4 on the 193-unit samba rig rewritten in ZXY.
+double client_tolerance(const Skeleton& sk) { return 1e-4 * std::max(1.0, sk.rest_height() / 100.0); }
+
+std::string frames_arg(const Written& w) { return std::to_string(w.begin) + ":" + std::to_string(w.end); }
+
+// three.js: $VTMOTION_THREE_DIR if set, else <build>/threejs (tools/install_clients.sh's default
+// when the build folder is build/), else /tmp/threejs-client. Each may be the three folder itself or
+// an npm prefix holding node_modules/three.
+std::optional<fs::path> three_dir() {
+  std::vector<fs::path> candidates;
+  const char* env = std::getenv("VTMOTION_THREE_DIR");
+  if (env && *env) {
+    candidates.emplace_back(env);
+  } else {
+    candidates.push_back(fs::path(VTMOTION_CLI).parent_path() / "threejs");
+    candidates.emplace_back("/tmp/threejs-client");
+  }
+  for (const fs::path& c : candidates)
+    for (const fs::path& d : {c, c / "node_modules" / "three"})
+      if (fs::exists(d / "build/three.module.js") && fs::exists(d / "examples/jsm/loaders/BVHLoader.js")) return d;
+  return std::nullopt;
+}
+
+std::optional<std::string> threejs_missing() {
+  if (!fs::exists(kProbes / "threejs_probe.mjs")) return "three.js probe not found in " + kProbes.string();
+  if (!on_path("node")) return std::string("node not on PATH (apt-get install nodejs npm, or tools/install_clients.sh)");
+  if (!three_dir())
+    return std::string(
+        "three.js not found: run tools/install_clients.sh, or set VTMOTION_THREE_DIR, or "
+        "npm install --prefix /tmp/threejs-client three@0.187.0");
+  return std::nullopt;
+}
+
+// Builds the Assimp probe once next to the test's CLI (the build folder); returns its path.
+const fs::path& assimp_probe_path() {
+  static const fs::path path = fs::path(VTMOTION_CLI).parent_path() / "assimp_probe";
+  return path;
+}
+
+std::optional<std::string> assimp_missing() {
+  static std::optional<std::string> reason = [] () -> std::optional<std::string> {
+    const fs::path src = kProbes / "assimp_probe.cpp";
+    if (!fs::exists(src)) return "Assimp probe not found in " + kProbes.string();
+    if (!on_path("assimp")) return std::string("assimp CLI not on PATH (apt-get install assimp-utils)");
+    const fs::path exe = assimp_probe_path();
+    std::error_code ec;
+    if (fs::exists(exe) && fs::last_write_time(exe, ec) >= fs::last_write_time(src, ec)) return std::nullopt;
+    TempDir tmp;
+    const fs::path built = exe.string() + ".tmp" + std::to_string(::getpid());
+    const char* cxx = std::getenv("CXX");
+    const std::string compiler = cxx && *cxx ? cxx : "g++";
+    if (run(compiler + " -O2 -std=c++17 " + quote(src) + " -o " + quote(built) + " -lassimp", tmp.path / "log") != 0)
+      return "cannot build the Assimp probe (apt-get install libassimp-dev): " + slurp(tmp.path / "log");
+    fs::rename(built, exe, ec);  // atomic: parallel test processes may race here
+    if (ec) return "cannot place the Assimp probe at " + exe.string() + ": " + ec.message();
+    return std::nullopt;
+  }();
+  return reason;
+}
+
+// Runs `command` writing `csv`; on failure reports the log.
+::testing::AssertionResult run_probe(const std::string& command, const fs::path& log) {
+  const int rc = run(command, log);
+  if (rc == 0) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "exit " << rc << ": " << command << "\n" << slurp(log);
+}
+
+TEST(ClientsThreeJs, LoadsOurBvhWithOurWorldPositions) {
+  REQUIRE_SHARED();
+  CLIENT_REQUIRE(threejs_missing());
+  TempDir tmp;
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(case_name(c));
+    const Written w = write_case(c, tmp.path);
+    const fs::path csv = tmp.path / "three.csv";
+    // Plain BVHLoader reading (OFFSET + channel; our OFFSET is 0 there) and no name sanitising
+    // by the probe: what a three.js user gets.
+    ASSERT_TRUE(run_probe("node " + quote(kProbes / "threejs_probe.mjs") + " " + quote(w.bvh) + " " + quote(csv) +
+                              " --frames " + frames_arg(w) + " --end-sites --no-sanitize --three " + quote(*three_dir()),
+                          tmp.path / "three.log"));
+    const Positions ours = our_positions(w.original, w.names, w.begin, w.end, true, true);
+    expect_agreement(ours, read_probe_csv(csv), client_tolerance(w.original.skeleton), "three.js " + case_name(c));
+  }
+}
+
+// Negative control: plain three.js on the ORIGINAL Mixamo file adds the root OFFSET to the root's
+// position channels (probe README quirk 1), so every joint is shifted by exactly that OFFSET. This is
+// why write_bvh puts OFFSET 0 on joints with position channels; it also shows the comparison above
+// can fail.
+TEST(ClientsThreeJs, OriginalMixamoFileIsShiftedByRootOffset) {
+  REQUIRE_SHARED();
+  CLIENT_REQUIRE(threejs_missing());
+  TempDir tmp;
+  const fs::path src = kShared / "data/other-rigs/Malcolm_Gangnam-Style.bvh";
+  const MotionFile m = vtmotion::read_bvh(src);
+  const Eigen::Vector3d root_offset = m.skeleton.joint(0).offset;
+  ASSERT_GT(root_offset.norm(), 100);
+  const fs::path csv = tmp.path / "three.csv";
+  ASSERT_TRUE(run_probe("node " + quote(kProbes / "threejs_probe.mjs") + " " + quote(src) + " " + quote(csv) +
+                            " --frames 0:5 --three " + quote(*three_dir()),
+                        tmp.path / "three.log"));
+  const Positions client = read_probe_csv(csv);
+  const Positions ours = our_positions(m, joint_names(m.skeleton), 0, 5, false, false);
+  ASSERT_EQ(client.size(), ours.size());
+  double worst = 0;
+  for (const auto& [k, p] : ours) {
+    ASSERT_TRUE(client.count(k)) << k.second;
+    worst = std::max(worst, (client.at(k) - p - root_offset).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LE(worst, 1e-3);  // three.js = ours + root OFFSET
+}
+
+TEST(ClientsAssimp, LoadsOurBvhWithOurWorldPositions) {
+  REQUIRE_SHARED();
+  CLIENT_REQUIRE(assimp_missing());
+  TempDir tmp;
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(case_name(c));
+    const Written w = write_case(c, tmp.path);
+    const fs::path csv = tmp.path / "assimp.csv";
+    ASSERT_TRUE(run_probe(quote(assimp_probe_path()) + " " + quote(w.bvh) + " " + quote(csv) + " --frames " +
+                              frames_arg(w) + " --end-sites",
+                          tmp.path / "assimp.log"));
+    const Positions ours = our_positions(w.original, w.names, w.begin, w.end, true, true);
+    expect_agreement(ours, read_probe_csv(csv), client_tolerance(w.original.skeleton), "Assimp " + case_name(c));
+  }
+}
+
+// `assimp info` (the stock CLI) sees every joint as a node with an animation channel and every End
+// Site as one more node.
+TEST(ClientsAssimp, InfoCountsNodesAndChannels) {
+  REQUIRE_SHARED();
+  CLIENT_REQUIRE(on_path("assimp") ? std::nullopt
+                                   : std::optional<std::string>("assimp CLI not on PATH (apt-get install assimp-utils)"));
+  TempDir tmp;
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(case_name(c));
+    const Written w = write_case(c, tmp.path);
+    const fs::path log = tmp.path / "info.log";
+    ASSERT_EQ(run("assimp info " + quote(w.bvh), log), 0) << slurp(log);
+    std::istringstream in(slurp(log));
+    std::string line;
+    int nodes = -1, channels = -1, animations = -1;
+    while (std::getline(in, line)) {
+      auto value = [&](const char* key) {
+        const std::string k = key;
+        return line.rfind(k, 0) == 0 ? std::stoi(line.substr(k.size())) : -1;
+      };
+      if (int v = value("Nodes:"); v >= 0) nodes = v;
+      if (int v = value("Animation Channels:"); v >= 0) channels = v;
+      if (int v = value("Animations:"); v >= 0) animations = v;
+    }
+    const int joints = w.original.skeleton.joint_count();
+    EXPECT_EQ(nodes, joints + w.end_site_count);
+    EXPECT_EQ(channels, joints);
+    EXPECT_EQ(animations, 1);
+  }
+}
+
+// Blender, live: opt-in with VTMOTION_BLENDER_LIVE=1 (about 20 s; CI does not install Blender, the
+// stored fixture test covers it there).
+TEST(ClientsBlenderLive, LoadsOurBvhWithOurWorldPositions) {
+  REQUIRE_SHARED();
+  const char* live = std::getenv("VTMOTION_BLENDER_LIVE");
+  if (!live || std::string(live) != "1") GTEST_SKIP() << "set VTMOTION_BLENDER_LIVE=1 to run Blender live (optional)";
+  if (!on_path("blender")) GTEST_SKIP() << "blender not installed (apt-get install --no-install-recommends blender)";
+  TempDir tmp;
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(case_name(c));
+    const Written w = write_case(c, tmp.path);
+    const fs::path csv = tmp.path / "blender.csv";
+    // No --end-sites: Blender moves the tail of a zero-length leaf bone (our zero End Sites) by 0.1.
+    ASSERT_TRUE(run_probe("blender -b --factory-startup --python " + quote(kProbes / "blender_probe.py") + " -- " +
+                              quote(w.bvh) + " " + quote(csv) + " --quaternion --frames " + frames_arg(w),
+                          tmp.path / "blender.log"));
+    const Positions ours = our_positions(w.original, w.names, w.begin, w.end, false, false);
+    expect_agreement(ours, read_probe_csv(csv), 2e-3, "Blender QUATERNION " + case_name(c));
+  }
+}
+
+}  // namespace

@@ -5,11 +5,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${BUILD:-build}
 tools/install_deps.sh --test
-if [ ! -f "$BUILD/threejs/node_modules/three/build/three.module.js" ]; then
-  mkdir -p "$BUILD/threejs"
-  npm install --prefix "$BUILD/threejs" --no-audit --no-fund --loglevel=error three@0.187.0 >/dev/null
-fi
-export VTMOTION_THREE_DIR="$PWD/$BUILD/threejs/node_modules/three"
+tools/install_clients.sh "$PWD/$BUILD/threejs" >/dev/null
+export VTMOTION_THREE_DIR="$PWD/$BUILD/threejs"
+export VTMOTION_REQUIRE_CLIENTS=1   # a missing client is a failure here, not a skip
 cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release ${CMAKE_ARGS:-} >/dev/null
 cmake --build "$BUILD" -j "${JOBS:-2}"
 ctest --test-dir "$BUILD" -j "${JOBS:-2}" --output-on-failure --timeout 900

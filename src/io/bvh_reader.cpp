@@ -1,5 +1,6 @@
 #include <fstream>
 #include <sstream>
+#include <unordered_set>
 
 #include "io/text_cursor.hpp"
 #include "vtmotion/bvh.hpp"
@@ -51,6 +52,10 @@ class BvhParser {
       } else if (iequals(kw, "MOTION")) {
         if (joints_.empty()) cur_.fail_at(p, "MOTION before any ROOT joint");
         return;
+      } else if (kw == "}") {
+        cur_.fail_at(p, "unbalanced braces: '}' without a matching '{'");
+      } else if (iequals(kw, "Frames:") || iequals(kw, "Frames")) {
+        cur_.fail_at(p, "missing MOTION before 'Frames:'");
       } else {
         cur_.fail_at(p, "unknown keyword '" + std::string(kw.substr(0, 40)) + "' (expected ROOT or MOTION)");
       }
@@ -97,16 +102,17 @@ class BvhParser {
   }
 
   void parse_joint(int parent, int depth) {
-    if (depth > options_.max_depth) cur_.fail("joints nested deeper than " + std::to_string(options_.max_depth) + " levels");
+    cur_.skip_blanks();
+    const size_t name_pos = cur_.pos();  // errors about the joint point at its name
+    if (depth > options_.max_depth)
+      cur_.fail_at(name_pos, "joints nested deeper than " + std::to_string(options_.max_depth) + " levels");
     if (static_cast<int>(joints_.size()) >= options_.max_joints)
-      cur_.fail("more than " + std::to_string(options_.max_joints) + " joints");
-    const size_t name_pos = cur_.pos();
+      cur_.fail_at(name_pos, "more than " + std::to_string(options_.max_joints) + " joints");
     bool brace = false;
     Joint j;
     j.name = read_name(brace);
     j.parent = parent;
-    for (const auto& other : joints_)
-      if (other.name == j.name) cur_.fail_at(name_pos, "duplicate joint name '" + j.name + "'");
+    if (!names_.insert(j.name).second) cur_.fail_at(name_pos, "duplicate joint name '" + j.name + "'");
     expect_open_brace(brace);
     const int index = static_cast<int>(joints_.size());
     joints_.push_back(std::move(j));
@@ -269,6 +275,7 @@ class BvhParser {
       const size_t row_start = cur_.pos();
       int k = 0;
       const char* s = cur_.ptr();
+      const char* after_last = s;  // just after the last value read, where a missing one would go
       // Hot loop: parse the row straight from the buffer.
       for (;;) {
         while (s < end && (*s == ' ' || *s == '\t' || *s == '\r')) ++s;
@@ -289,9 +296,10 @@ class BvhParser {
                                                          std::to_string(channels) + " values the hierarchy's channels need");
         dst[k++] = v;
         s = e;
+        after_last = e;
       }
       if (k < channels)
-        cur_.fail_at(row_start + (s - cur_.ptr()), "frame " + std::to_string(row) + " has " + std::to_string(k) + " values, the hierarchy's channels need " +
+        cur_.fail_at(row_start + (after_last - cur_.ptr()), "frame " + std::to_string(row) + " has " + std::to_string(k) + " values, the hierarchy's channels need " +
                                                        std::to_string(channels));
       dst += channels;
       ++row;
@@ -313,14 +321,15 @@ class BvhParser {
       cur_.skip_line();
     }
     if (extra > 0)
-      out.warnings.push_back({first_extra, std::to_string(extra) + " rows after the " + std::to_string(frames) +
-                                               " frames that Frames: declares were ignored"});
+      out.warnings.push_back({first_extra, std::to_string(extra) + (extra == 1 ? " row" : " rows") + " after the " +
+                                               std::to_string(frames) + " frames that Frames: declares ignored"});
   }
 
   TextCursor cur_;
   const std::string& file_;
   BvhReadOptions options_;
   std::vector<Joint> joints_;
+  std::unordered_set<std::string> names_;
 };
 }  // namespace
 
@@ -328,8 +337,13 @@ MotionFile parse_bvh(std::string_view text, const std::string& file_name, const 
   if (text.find('\0') != std::string_view::npos) {
     const size_t p = text.find('\0');
     int line = 1;
-    for (size_t i = 0; i < p; ++i) line += text[i] == '\n';
-    throw ParseError({file_name, line, 0}, "binary data (NUL byte): not a BVH text file");
+    size_t line_start = text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;  // columns count after a BOM, as elsewhere
+    for (size_t i = 0; i < p; ++i)
+      if (text[i] == '\n') {
+        ++line;
+        line_start = i + 1;
+      }
+    throw ParseError({file_name, line, static_cast<int>(p - line_start) + 1}, "binary data (NUL byte): not a BVH text file");
   }
   return BvhParser(text, file_name, options).parse();
 }

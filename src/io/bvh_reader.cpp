@@ -1,3 +1,4 @@
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 #include <unordered_set>
@@ -15,6 +16,43 @@ bool iequals(std::string_view a, std::string_view b) {
   for (size_t i = 0; i < a.size(); ++i)
     if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
   return true;
+}
+
+// Blanks between the numbers of a MOTION row, and what may end a number.
+inline bool is_row_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+inline bool is_row_separator(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+// Fast path for the plain decimals that fill MOTION rows ("-30.1003", "0", ".5"): an optional
+// sign, digits with at most one '.', at most 19 digits, no exponent, followed by a separator or
+// the end. The digits form an integer m <= 2^53 and the value is m / 10^f with f <= 22: both are
+// exact doubles, so the one IEEE division rounds correctly and the result equals from_chars'
+// (Clinger's fast path). Returns the end of the number, or nullptr to use the general path.
+inline const char* parse_plain_decimal(const char* s, const char* end, double& out) {
+  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                      1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const char* p = s;
+  bool negative = false;
+  if (*p == '-' || *p == '+') {
+    negative = *p == '-';
+    ++p;
+  }
+  uint64_t m = 0;
+  const char* digits_begin = p;
+  while (p < end && static_cast<unsigned char>(*p - '0') < 10) m = m * 10 + static_cast<unsigned>(*p++ - '0');
+  int count = static_cast<int>(p - digits_begin);
+  int fraction = 0;
+  if (p < end && *p == '.') {
+    const char* f = ++p;
+    while (p < end && static_cast<unsigned char>(*p - '0') < 10) m = m * 10 + static_cast<unsigned>(*p++ - '0');
+    fraction = static_cast<int>(p - f);
+    count += fraction;
+  }
+  if (count == 0 || count > 19 || (p < end && !is_row_separator(*p))) return nullptr;
+  if (m > (uint64_t{1} << 53)) return nullptr;  // fraction <= 19 < 22 holds by the count
+  double v = static_cast<double>(m);
+  if (fraction > 0) v /= kPow10[fraction];
+  out = negative ? -v : v;
+  return p;
 }
 
 class BvhParser {
@@ -263,7 +301,7 @@ class BvhParser {
     m.values.resize(static_cast<size_t>(frames) * channels);
     double* dst = m.values.data();
     int row = 0;
-    const char* end = cur_.end_ptr();
+    const char* const end = cur_.end_ptr();
     while (row < frames) {
       // Skip blank lines.
       cur_.skip_blanks();
@@ -272,38 +310,44 @@ class BvhParser {
         cur_.newline();
         continue;
       }
+      const char* const row_begin = cur_.ptr();
       const size_t row_start = cur_.pos();
       int k = 0;
-      const char* s = cur_.ptr();
+      const char* s = row_begin;
       const char* after_last = s;  // just after the last value read, where a missing one would go
       // Hot loop: parse the row straight from the buffer.
       for (;;) {
-        while (s < end && (*s == ' ' || *s == '\t' || *s == '\r')) ++s;
+        while (s < end && is_row_blank(*s)) ++s;
         if (s >= end || *s == '\n') break;
-        const char* b = s;
-        if (*b == '+') ++b;
         double v;
-        auto res = std::from_chars(b, end, v, std::chars_format::general);
-        const char* e = res.ptr;
-        if (res.ec != std::errc() || (e < end && *e != ' ' && *e != '\t' && *e != '\r' && *e != '\n') || !std::isfinite(v)) {
-          const char* te = s;
-          while (te < end && *te != ' ' && *te != '\t' && *te != '\r' && *te != '\n') ++te;
-          cur_.fail_at(row_start + (s - cur_.ptr()), "frame " + std::to_string(row) + ": " +
-                                                         detail::bad_number_message(std::string_view(s, te - s)));
+        const char* e = parse_plain_decimal(s, end, v);
+        if (e == nullptr) {
+          // Exponents, long mantissas and bad text: the exact general path.
+          const char* b = s;
+          if (*b == '+') ++b;
+          auto res = std::from_chars(b, end, v, std::chars_format::general);
+          e = res.ptr;
+          if (res.ec != std::errc() || (e < end && !is_row_separator(*e)) || !std::isfinite(v)) {
+            const char* te = s;
+            while (te < end && !is_row_separator(*te)) ++te;
+            cur_.fail_at(row_start + (s - row_begin), "frame " + std::to_string(row) + ": " +
+                                                          detail::bad_number_message(std::string_view(s, te - s)));
+          }
         }
         if (k >= channels)
-          cur_.fail_at(row_start + (s - cur_.ptr()), "frame " + std::to_string(row) + " has more than the " +
-                                                         std::to_string(channels) + " values the hierarchy's channels need");
+          cur_.fail_at(row_start + (s - row_begin), "frame " + std::to_string(row) + " has more than the " +
+                                                        std::to_string(channels) + " values the hierarchy's channels need");
         dst[k++] = v;
         s = e;
         after_last = e;
       }
       if (k < channels)
-        cur_.fail_at(row_start + (after_last - cur_.ptr()), "frame " + std::to_string(row) + " has " + std::to_string(k) + " values, the hierarchy's channels need " +
-                                                       std::to_string(channels));
+        cur_.fail_at(row_start + (after_last - row_begin), "frame " + std::to_string(row) + " has " + std::to_string(k) +
+                                                               " values, the hierarchy's channels need " + std::to_string(channels));
       dst += channels;
       ++row;
-      cur_.skip_line();
+      cur_.skip_to(s);  // s is at the row's '\n' (or the end): no second scan of the row
+      cur_.newline();
     }
     if (row < frames)
       cur_.fail("file ends after " + std::to_string(row) + " frames but Frames: says " + std::to_string(frames) + " (truncated file?)");

@@ -77,6 +77,8 @@ class TextCursor {
     while (e > b && is_space(text_[e - 1])) --e;
     return text_.substr(b, e - b);
   }
+  // Moves forward to p, which must lie on the current line (no '\n' in [ptr(), p)).
+  void skip_to(const char* p) { pos_ = static_cast<size_t>(p - text_.data()); }
   void skip_line() {
     while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
     newline();

@@ -439,3 +439,59 @@ TEST(RegionPenalty, GradientCheckerOnRealPosturesAcrossTheBorder) {
   EXPECT_GT(inside, 3);
   EXPECT_GT(outside, 3);
 }
+
+TEST(RegionDistanceField, SignAgreesWithFeasibleRegionContains) {
+  // A histogram from random bone directions around two centres; its feasible region (smoothed, 99.5% of
+  // the mass) against the field built from it.
+  RegionModel model(2.0);
+  JointHistogram& h = model.get_or_add("RightForeArm", {"RightArm", "Spine1", "Spine"}, true);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const Eigen::Vector3d c1 = direction_from_vector_torsion(80, 300), c2 = direction_from_vector_torsion(170, 40);
+  for (int k = 0; k < 20000; ++k) {
+    const Eigen::Vector3d c = (k % 3 == 0) ? c2 : c1;
+    const double spread = (k % 3 == 0) ? 0.08 : 0.25;
+    const Eigen::Vector3d u = (c + spread * Eigen::Vector3d(g(rng), g(rng), g(rng))).normalized();
+    double z, w;
+    vector_torsion_from_direction(u, z, w);
+    ASSERT_TRUE(model.add(h, z, w));
+  }
+  const FeasibleRegion region(h, model);
+  ASSERT_GT(region.inside_cell_count(), 100);
+  const RegionDistanceField f(region);
+  int checked = 0, disagreements = 0, inside = 0;
+  for (int k = 0; k < 4000; ++k) {
+    const Eigen::Vector3d u = k < 2000 ? random_direction(rng) : ((k % 3 == 0 ? c2 : c1) + 0.3 * Eigen::Vector3d(g(rng), g(rng), g(rng))).normalized();
+    double z, w;
+    vector_torsion_from_direction(u, z, w);
+    const double d = f.signed_distance_deg(u);
+    EXPECT_EQ(f.mask_contains(z, w), region.contains(z, w));
+    if (std::abs(d) < 0.5) continue;  // interpolation tolerance
+    ++checked;
+    inside += d < 0;
+    if ((d < 0) != region.contains(z, w)) ++disagreements;
+    // Outside, the field is the distance to the region's cells; FeasibleRegion measures to cell centres
+    // minus half a cell, which differs from the distance to the cell edges by up to (sqrt(2) - 1) * bin / 2.
+    if (d > 0) EXPECT_NEAR(d, region.distance_outside_deg(z, w), 0.9) << z << " " << w;
+  }
+  EXPECT_GT(checked, 3500);
+  EXPECT_GT(inside, 500);
+  EXPECT_EQ(disagreements, 0);
+}
+
+TEST(RegionPenaltyModel, OneFieldPerJointWithCounts) {
+  RegionModel model(2.0);
+  JointHistogram& a = model.get_or_add("LeftArm", {"Spine1", "Spine", "Hips"}, true);
+  model.get_or_add("RightArm", {"Spine1", "Spine", "Hips"}, true);  // no counts: left out
+  for (int k = 0; k < 100; ++k) model.add(a, 90 + 0.1 * k, 100 + 0.2 * k);
+  const RegionPenaltyModel penalties(model, FeasibleRegionOptions{});
+  ASSERT_EQ(penalties.fields().size(), 1u);
+  ASSERT_NE(penalties.find("LeftArm"), nullptr);
+  EXPECT_EQ(penalties.find("RightArm"), nullptr);
+  const auto f = penalties.find("LeftArm");
+  EXPECT_LT(f->signed_distance_deg(Eigen::Vector3d(direction_from_vector_torsion(95, 110))), 0.0);
+  const FeasibleRegion region(*model.find("LeftArm"), model);
+  EXPECT_NEAR(f->signed_distance_deg(Eigen::Vector3d(direction_from_vector_torsion(95, 200))),
+              region.distance_outside_deg(95, 200), 0.9);
+  EXPECT_GT(region.distance_outside_deg(95, 200), 60.0);
+}

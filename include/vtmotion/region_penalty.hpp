@@ -25,11 +25,9 @@
 #include <string>
 #include <vector>
 
-namespace vtmotion {
+#include "vtmotion/region_model.hpp"
 
-class FeasibleRegion;  // region_model.hpp
-class RegionModel;
-struct FeasibleRegionOptions;
+namespace vtmotion {
 
 namespace penalty_detail {
 inline double scalar_part(double x) { return x; }
@@ -259,8 +257,8 @@ class RegionPenaltyModel {
  public:
   RegionPenaltyModel() = default;
   // Joints whose region is empty (no counts) are left out.
-  RegionPenaltyModel(const RegionModel& model, const FeasibleRegionOptions& region_options,
-                     const RegionDistanceFieldOptions& field_options = {});
+  explicit RegionPenaltyModel(const RegionModel& model, const FeasibleRegionOptions& region_options = {},
+                              const RegionDistanceFieldOptions& field_options = {});
   std::shared_ptr<const RegionDistanceField> find(const std::string& joint) const;
   const std::vector<std::pair<std::string, std::shared_ptr<const RegionDistanceField>>>& fields() const {
     return fields_;

@@ -1,6 +1,7 @@
 // ASF/AMC reader: hand-computed tiny cases, bad input, and parity with the CMU MotionBuilder BVHs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -566,5 +567,31 @@ TEST(AsfAmcParity, ConvertedBvhRereadsToSamePositions) {
       for (size_t e = 0; e < a.ends.size(); ++e) worst = std::max(worst, (a.ends[e] - b.ends[e]).norm());
     }
     EXPECT_LT(worst, 1e-9 * height);
+  }
+}
+
+// Every CMU ASF/AMC pair in shared/ converts without warnings, with the frame counts of its README.
+TEST(AsfAmcParity, AllSharedCmuFilesConvert) {
+  const fs::path dir = fs::path(shared_dir()) / "data/cmu-asfamc";
+  if (!fs::exists(dir / "01.asf")) GTEST_SKIP() << "needs " << dir << " (shared data absent)";
+  const std::pair<const char*, int> trials[] = {{"01_08", 2610}, {"01_14", 2338}, {"02_01", 343}, {"02_02", 298},
+                                                {"02_03", 173},  {"02_04", 483},  {"02_05", 1854}, {"03_01", 432},
+                                                {"03_02", 365},  {"49_18", 1102}, {"49_19", 957},  {"49_20", 898}};
+  for (const auto& [trial, frames] : trials) {
+    SCOPED_TRACE(trial);
+    const std::string subject = std::string(trial).substr(0, 2);
+    const MotionFile m = read_asf_amc(dir / (subject + ".asf"), dir / (std::string(trial) + ".amc"));
+    EXPECT_EQ(m.motion.frame_count, frames);
+    EXPECT_EQ(m.skeleton.joint_count(), 31);
+    EXPECT_EQ(m.skeleton.channel_count(), 96);
+    EXPECT_TRUE(m.warnings.empty()) << m.warnings.front().message;
+    const AsfSkeleton asf = read_asf(dir / (subject + ".asf"));
+    EXPECT_DOUBLE_EQ(asf.length_unit, 0.45);
+    EXPECT_EQ(asf.bones.size(), 30u);
+    // lfemur: dof rx ry rz with limits (-160 20) (-70 70) (-60 70) in every CMU skeleton read here.
+    const auto& femur = *std::find_if(asf.bones.begin(), asf.bones.end(), [](const AsfBone& b) { return b.name == "lfemur"; });
+    ASSERT_EQ(femur.limits.size(), 3u);
+    EXPECT_DOUBLE_EQ(femur.limits[0].first, -160.0);
+    EXPECT_DOUBLE_EQ(femur.limits[2].second, 70.0);
   }
 }

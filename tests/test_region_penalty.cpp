@@ -316,7 +316,11 @@ TEST(RegionPenalty, ZeroInsideGrowingOutside) {
 
 TEST(RegionPenalty, FadesOutForCollinearReferences) {
   const RegionDistanceField f(cap_mask(90, 180, 30), kZetaBins, kOmegaBins, kBin);
-  const RegionPenaltyOptions o;  // fade from 2 to 8 deg
+  RegionPenaltyOptions o;
+  EXPECT_EQ(o.fade_begin_deg, 0.5);
+  EXPECT_EQ(o.fade_end_deg, 2.0);
+  o.fade_begin_deg = 2.0;  // wider, to sample the fade finely
+  o.fade_end_deg = 8.0;
   const double full = penalty(f, o, chain(20, 180, 70));
   ASSERT_GT(full, 30);
   EXPECT_NEAR(penalty(f, o, chain(20, 180, 8.5)), full, 1e-9);
@@ -370,7 +374,7 @@ TEST(RegionPenalty, GradientCheckerOnSyntheticChains) {
   int probed = 0;
   for (double zeta : {0.0, 3.0, 45.0, 68.0, 71.0, 100.0, 140.0, 177.0, 180.0})
     for (double omega : {10.0, 60.0, 95.0, 200.0, 300.0}) {
-      for (double frame : {5.0, 60.0}) {
+      for (double frame : {1.2, 60.0}) {  // 1.2: inside the fade (0.5 to 2 deg)
         const Chain c = chain(zeta, omega, frame, true);
         double r;
         std::string log;

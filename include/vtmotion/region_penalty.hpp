@@ -194,8 +194,12 @@ struct RegionPenaltyOptions {
   double softness_deg = 1.0;
   // The term fades out smoothly as the references become collinear: weight 0 below fade_begin_deg,
   // 1 above fade_end_deg, smootherstep in between, on the angle asin(frame_sine) between b1 and b2.
-  double fade_begin_deg = 2.0;
-  double fade_end_deg = 8.0;
+  // Low defaults because Table I's references are often nearly collinear: measured on all of
+  // shared/data/cmu-mb, the angle of (Hips, Spine, Spine1), the frame of Neck, LeftArm, RightArm,
+  // LeftUpLeg and RightUpLeg, has median 6.4 deg and 1st percentile 1.2 deg; with a straight knee the
+  // toes' frame is below 1e-4 deg in 4% of the frames. The frame's sensitivity grows as 1 / frame_sine.
+  double fade_begin_deg = 0.5;
+  double fade_end_deg = 2.0;
 };
 
 // The unweighted residual (degrees): fade(frame angle) * h(signed_distance - margin). 0 where the

@@ -49,4 +49,35 @@ struct HumanoidMapping {
 // spellings L/R, Left/Right, l/r, _L/_R, .L/.R recognised), or uses `profile` when given.
 HumanoidMapping map_humanoid(const Skeleton& skeleton, const RigProfile* profile = nullptr);
 
+
+// ---- Additions (helper `vt`) ----
+
+// Which side of the body a joint name reads as (Left/Right, L/R, l/r prefixes, _L/_R/.L/.R suffixes,
+// after prefixes such as "mixamorig:" or "CC_Base_" are stripped). Names such as "lfemur" (a single
+// lower-case letter glued to a lower-case word) are not recognised here.
+enum class Side : unsigned char { none, left, right };
+Side side_of_name(std::string_view name);
+// "LeftArm" <-> "RightArm" for canonical names; other names are returned unchanged.
+std::string mirrored_canonical(std::string_view canonical);
+bool is_paper_joint(std::string_view canonical);
+
+// A joint is zero-length (shares its parent's position; never analysed, never a reference) when it
+// is not a root and |offset| <= kZeroLengthRelative * skeleton.rest_height() (or exactly 0). The
+// tolerance is relative so that exporters' rounding noise (CC_Base twist bones: 1e-5 cm offsets on a
+// 170 cm rig) counts as zero, while the shortest real bones (CMU finger: 0.66 of 26) are far above.
+inline constexpr double kZeroLengthRelative = 1e-5;
+double zero_length_tolerance(const Skeleton& skeleton);
+bool is_zero_length(const Skeleton& skeleton, int joint, double tolerance);
+// Per joint: true when zero-length (roots are never zero-length).
+std::vector<bool> zero_length_joints(const Skeleton& skeleton);
+
+// The built-in profile of that name ("cmu-mb", ...) or nullptr.
+const RigProfile* find_builtin_profile(std::string_view name);
+// Parses a profile from JSON text (format as read_profile). Throws ParseError.
+RigProfile parse_profile(const std::string& json_text, const std::string& file_name);
+// Number of the paper's 18 joints the mapping covers.
+int mapped_paper_joints(const HumanoidMapping& mapping);
+// Per-joint display names: the canonical name where mapped, else the joint's own name.
+std::vector<std::string> joint_labels(const Skeleton& skeleton, const HumanoidMapping* mapping);
+
 }  // namespace vtmotion

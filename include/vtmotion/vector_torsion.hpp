@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "vtmotion/humanoid.hpp"
+#include "vtmotion/motion.hpp"
 #include "vtmotion/skeleton.hpp"
 
 namespace vtmotion {
@@ -54,5 +55,53 @@ std::vector<ReferenceJoints> reference_joints(const Skeleton& skeleton, const Hu
 // (and for zeta when a bone has zero length).
 void frame_angles(const std::vector<ReferenceJoints>& refs, const Eigen::Vector3d* world_positions,
                   double* zeta_deg, double* omega_deg);
+
+
+// ---- Additions (helper `vt`) ----
+
+// Below this sine of an angle a configuration counts as degenerate: omega is NaN when the
+// references r3, r2, r1 are collinear (|b1 x b2| <= kDegenerateSine |b1||b2|) or the bone lies on
+// the axis r2 -> r1 (zeta within about 1e-9 rad of 0 or 180); zeta and omega are NaN when the bone
+// or the segment r1 - r2 has zero length.
+inline constexpr double kDegenerateSine = 1e-9;
+
+// vector_torsion_deg with the degenerate cases above reported as NaN (never a division by zero).
+void vector_torsion_checked(const Eigen::Vector3d& x_r3, const Eigen::Vector3d& x_r2, const Eigen::Vector3d& x_r1,
+                            const Eigen::Vector3d& x_v, double& zeta_deg, double& omega_deg);
+
+// The paper's Table I in canonical names, in paper_joint_order(): joint -> (r1, r2, r3).
+struct CanonicalReferences {
+  std::string joint;
+  std::array<std::string, 3> refs;
+};
+const std::vector<CanonicalReferences>& paper_reference_table();
+
+// The paper's Table I mapped onto a rig through its canonical names, so a model learned on CMU
+// applies to another rig: one entry per paper joint that is mapped, non-zero-length and whose three
+// references are mapped (paper order). Profile overrides (mapping.rig->reference_overrides) replace
+// Table I rows. E.g. CC_Base's Spine (CC_Base_Spine01) gets Hips, RightUpLeg, RightLeg
+// (CC_Base_Hip, CC_Base_R_Thigh, CC_Base_R_Calf) although the rig has more spine joints.
+std::vector<ReferenceJoints> canonical_reference_joints(const Skeleton& skeleton, const HumanoidMapping& mapping);
+
+// What reports and models analyse: canonical_reference_joints() for the paper joints (paper order)
+// followed by reference_joints() (the rule) for every other analysed joint, in skeleton order.
+std::vector<ReferenceJoints> analysed_joints(const Skeleton& skeleton, const HumanoidMapping& mapping);
+
+// Reorders a reference table: mapped paper joints first in paper order, then the rest in skeleton order.
+void sort_paper_first(std::vector<ReferenceJoints>& refs, const HumanoidMapping& mapping);
+
+// Angles of every entry of `refs` for the frames of `range` (resolved against the motion).
+struct MotionAngles {
+  std::vector<ReferenceJoints> refs;
+  int first_frame = 0;  // frame index of row 0
+  int step = 1;
+  int frames = 0;
+  std::vector<double> zeta_deg;   // frames x refs.size(), row-major; NaN where degenerate
+  std::vector<double> omega_deg;  // same layout, in [0, 360) or NaN
+  double zeta(int row, int k) const { return zeta_deg[static_cast<std::size_t>(row) * refs.size() + k]; }
+  double omega(int row, int k) const { return omega_deg[static_cast<std::size_t>(row) * refs.size() + k]; }
+};
+MotionAngles motion_angles(const Skeleton& skeleton, const Motion& motion, std::vector<ReferenceJoints> refs,
+                           FrameRange range = {}, int threads = 1);
 
 }  // namespace vtmotion

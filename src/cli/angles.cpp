@@ -1,0 +1,86 @@
+// vtmotion angles FILE [-o OUT.csv] [--frames A:B] [--profile P] [--table T] [--canonical]:
+// per-frame vector angle zeta and torsion angle omega of every analysed joint, as CSV.
+#include <filesystem>
+#include <optional>
+
+#include "cli/common.hpp"
+#include "vtmotion/error.hpp"
+#include "vtmotion/vector_torsion.hpp"
+
+namespace vtmotion::cli {
+namespace {
+
+struct Options {
+  std::vector<std::string> inputs;
+  std::string output, frames, profile, table = "rule";
+  bool canonical = false;
+};
+
+int run_angles(const Options& o) {
+  const MotionFile m = load_motion(o.inputs);
+  const Skeleton& sk = m.skeleton;
+  std::optional<RigProfile> file_profile;
+  const RigProfile* profile = nullptr;
+  if (!o.profile.empty()) {
+    profile = find_builtin_profile(o.profile);
+    if (!profile) {
+      if (!std::filesystem::exists(o.profile)) throw Error("--profile " + o.profile + ": neither a built-in profile nor a file");
+      file_profile = read_profile(o.profile);
+      profile = &*file_profile;
+    }
+  }
+  const HumanoidMapping mapping = map_humanoid(sk, profile);
+  std::vector<ReferenceJoints> refs;
+  if (o.table == "rule") {
+    refs = reference_joints(sk, &mapping);
+    sort_paper_first(refs, mapping);
+  } else if (o.table == "canonical") {
+    refs = canonical_reference_joints(sk, mapping);
+  } else {
+    refs = analysed_joints(sk, mapping);
+  }
+  FrameRange range;
+  if (!o.frames.empty()) range = parse_frame_range(o.frames.c_str(), true);
+  const MotionAngles a = motion_angles(sk, m.motion, refs, range, 2);
+  const std::vector<std::string> labels = o.canonical ? joint_labels(sk, &mapping) : std::vector<std::string>{};
+  std::string csv = "frame,joint,zeta,omega\n";
+  csv.reserve(csv.size() + static_cast<size_t>(a.frames) * refs.size() * 40);
+  Progress progress("angles", a.frames);
+  for (int f = 0; f < a.frames; ++f) {
+    const std::string frame = std::to_string(a.first_frame + f * a.step);
+    for (size_t k = 0; k < refs.size(); ++k) {
+      csv += frame;
+      csv += ',';
+      csv += o.canonical ? labels[refs[k].joint] : sk.joint(refs[k].joint).name;
+      for (double v : {a.zeta(f, static_cast<int>(k)), a.omega(f, static_cast<int>(k))}) {
+        csv += ',';
+        if (std::isfinite(v)) append_number(csv, v);  // undefined angles are empty fields
+      }
+      csv += '\n';
+    }
+    progress.update(f + 1);
+  }
+  write_output(o.output, csv);
+  return 0;
+}
+
+void setup(CLI::App& app, Runner& run) {
+  app.description(
+      "Write the vector angle zeta (degrees, [0, 180]) and the torsion angle omega (degrees, [0, 360), IUPAC sign) "
+      "of every analysed joint per frame as CSV: frame,joint,zeta,omega (frames numbered from 0). An angle that is "
+      "undefined in a frame (references collinear, bone on the axis, zero-length bone) is an empty field. The "
+      "reference joints are those of `vtmotion refs` with the same --profile and --table.");
+  auto o = std::make_shared<Options>();
+  app.add_option("FILE", o->inputs, "a BVH file, or SKELETON.asf MOTION.amc")->required()->expected(1, 2);
+  app.add_option("-o,--output", o->output, "output CSV (default: standard output)");
+  app.add_option("--frames", o->frames, "frame range A:B or A:B:STEP (0-based, half-open)");
+  app.add_option("--profile", o->profile, "rig profile: built-in name or JSON file (default: detected)");
+  app.add_option("--table", o->table, "reference table: rule (default), canonical or analysed (see `vtmotion refs --help`)")
+      ->check(CLI::IsMember({"rule", "canonical", "analysed"}));
+  app.add_flag("--canonical", o->canonical, "name joints by their canonical humanoid names where mapped");
+  run = [=] { return run_angles(*o); };
+}
+Register reg("angles", setup);
+
+}  // namespace
+}  // namespace vtmotion::cli

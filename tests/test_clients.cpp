@@ -34,6 +34,7 @@
 #include <utility>
 #include <vector>
 
+#include "vtmotion/asf_amc.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/kinematics.hpp"
 
@@ -335,6 +336,20 @@ struct Written {
   int end_site_count = 0;          // End Sites in the written file
 };
 
+// Fills names, End Site count and the compared frames from the written text.
+void finish_written(Written& w, const std::string& text, int compared_frames) {
+  // The writer keeps the joints in order; its names are read back from the file itself.
+  const MotionFile back = vtmotion::parse_bvh(text, w.bvh.string());
+  if (back.skeleton.joint_count() != w.original.skeleton.joint_count())
+    throw std::runtime_error("the written file has a different joint count");
+  if (back.motion.frame_count != w.original.motion.frame_count)
+    throw std::runtime_error("the written file has a different frame count");
+  w.names = joint_names(back.skeleton);
+  for (const auto& j : back.skeleton.joints()) w.end_site_count += static_cast<int>(j.end_sites.size());
+  w.end = w.original.motion.frame_count;
+  w.begin = std::max(0, w.end - compared_frames);
+}
+
 Written write_case(const Case& c, const fs::path& dir) {
   Written w;
   w.original = vtmotion::read_bvh(kShared / "data" / c.source);
@@ -344,14 +359,40 @@ Written write_case(const Case& c, const fs::path& dir) {
   const std::string text = vtmotion::write_bvh(w.original.skeleton, w.original.motion, opt);
   w.bvh = dir / (fs::path(c.source).stem().string() + ".out.bvh");
   vtmotion::write_text_file_atomic(w.bvh, text);
-  // The writer keeps the joints in order; its names are read back from the file itself.
-  const MotionFile back = vtmotion::parse_bvh(text, w.bvh.string());
-  if (back.skeleton.joint_count() != w.original.skeleton.joint_count())
-    throw std::runtime_error("write_bvh changed the joint count");
-  w.names = joint_names(back.skeleton);
-  for (const auto& j : back.skeleton.joints()) w.end_site_count += static_cast<int>(j.end_sites.size());
-  w.end = w.original.motion.frame_count;
-  w.begin = std::max(0, w.end - c.frames);
+  finish_written(w, text, c.frames);
+  return w;
+}
+
+// ASF/AMC: converted by the CLI (`vtmotion convert SKELETON.asf MOTION.amc -o OUT.bvh`); "ours" is
+// our FK of read_asf_amc's skeleton and motion.
+struct AsfCase {
+  const char* asf;  // under shared/data
+  const char* amc;
+};
+const AsfCase kAsfCases[] = {
+    {"cmu-asfamc/02.asf", "cmu-asfamc/02_01.amc"},
+    {"cmu-asfamc/49.asf", "cmu-asfamc/49_18.amc"},
+};
+
+std::string case_name(const AsfCase& c) { return std::string(c.asf) + " + " + c.amc; }
+
+// nullopt (and `skip` set) while the ASF/AMC reader is still the placeholder.
+std::optional<Written> convert_asf_case(const AsfCase& c, const fs::path& dir, std::string& skip) {
+  Written w;
+  const fs::path asf = kShared / "data" / c.asf, amc = kShared / "data" / c.amc;
+  try {
+    w.original = vtmotion::read_asf_amc(asf, amc);
+  } catch (const vtmotion::ParseError& e) {
+    if (std::string(e.what()).find("not implemented") == std::string::npos) throw;
+    skip = e.what();
+    return std::nullopt;
+  }
+  w.bvh = dir / (fs::path(c.amc).stem().string() + ".amc.bvh");
+  const fs::path log = dir / "convert.log";
+  const std::string command =
+      std::string(quote(VTMOTION_CLI)) + " convert " + quote(asf) + " " + quote(amc) + " -o " + quote(w.bvh);
+  if (run(command, log) != 0) throw std::runtime_error(command + " failed:\n" + slurp(log));
+  finish_written(w, slurp(w.bvh), 30);
   return w;
 }
 
@@ -424,21 +465,74 @@ std::optional<std::string> assimp_missing() {
   return ::testing::AssertionFailure() << "exit " << rc << ": " << command << "\n" << slurp(log);
 }
 
+void check_threejs(const Written& w, const fs::path& dir, const std::string& what) {
+  const fs::path csv = dir / "three.csv";
+  // Plain BVHLoader reading (OFFSET + channel; our OFFSET is 0 there) and no name sanitising
+  // by the probe: what a three.js user gets.
+  ASSERT_TRUE(run_probe("node " + quote(kProbes / "threejs_probe.mjs") + " " + quote(w.bvh) + " " + quote(csv) +
+                            " --frames " + frames_arg(w) + " --end-sites --no-sanitize --three " + quote(*three_dir()),
+                        dir / "three.log"));
+  const Positions ours = our_positions(w.original, w.names, w.begin, w.end, true, true);
+  expect_agreement(ours, read_probe_csv(csv), client_tolerance(w.original.skeleton), "three.js " + what);
+}
+
+void check_assimp(const Written& w, const fs::path& dir, const std::string& what) {
+  const fs::path csv = dir / "assimp.csv";
+  ASSERT_TRUE(run_probe(quote(assimp_probe_path()) + " " + quote(w.bvh) + " " + quote(csv) + " --frames " +
+                            frames_arg(w) + " --end-sites",
+                        dir / "assimp.log"));
+  const Positions ours = our_positions(w.original, w.names, w.begin, w.end, true, true);
+  expect_agreement(ours, read_probe_csv(csv), client_tolerance(w.original.skeleton), "Assimp " + what);
+}
+
+// `assimp info` (the stock CLI) sees every joint as a node with an animation channel and every End
+// Site as one more node.
+void check_assimp_info(const Written& w, const fs::path& dir) {
+  const fs::path log = dir / "info.log";
+  ASSERT_EQ(run("assimp info " + quote(w.bvh), log), 0) << slurp(log);
+  std::istringstream in(slurp(log));
+  std::string line;
+  int nodes = -1, channels = -1, animations = -1;
+  while (std::getline(in, line)) {
+    auto value = [&](const char* key) {
+      const std::string k = key;
+      return line.rfind(k, 0) == 0 ? std::stoi(line.substr(k.size())) : -1;
+    };
+    if (int v = value("Nodes:"); v >= 0) nodes = v;
+    if (int v = value("Animation Channels:"); v >= 0) channels = v;
+    if (int v = value("Animations:"); v >= 0) animations = v;
+  }
+  const int joints = w.original.skeleton.joint_count();
+  EXPECT_EQ(nodes, joints + w.end_site_count);
+  EXPECT_EQ(channels, joints);
+  EXPECT_EQ(animations, 1);
+}
+
+std::optional<std::string> assimp_cli_missing() {
+  if (on_path("assimp")) return std::nullopt;
+  return std::string("assimp CLI not on PATH (apt-get install assimp-utils)");
+}
+
 TEST(ClientsThreeJs, LoadsOurBvhWithOurWorldPositions) {
   REQUIRE_SHARED();
   CLIENT_REQUIRE(threejs_missing());
   TempDir tmp;
   for (const Case& c : kCases) {
     SCOPED_TRACE(case_name(c));
-    const Written w = write_case(c, tmp.path);
-    const fs::path csv = tmp.path / "three.csv";
-    // Plain BVHLoader reading (OFFSET + channel; our OFFSET is 0 there) and no name sanitising
-    // by the probe: what a three.js user gets.
-    ASSERT_TRUE(run_probe("node " + quote(kProbes / "threejs_probe.mjs") + " " + quote(w.bvh) + " " + quote(csv) +
-                              " --frames " + frames_arg(w) + " --end-sites --no-sanitize --three " + quote(*three_dir()),
-                          tmp.path / "three.log"));
-    const Positions ours = our_positions(w.original, w.names, w.begin, w.end, true, true);
-    expect_agreement(ours, read_probe_csv(csv), client_tolerance(w.original.skeleton), "three.js " + case_name(c));
+    check_threejs(write_case(c, tmp.path), tmp.path, case_name(c));
+  }
+}
+
+TEST(ClientsThreeJs, LoadsOurAsfAmcConversion) {
+  REQUIRE_SHARED();
+  CLIENT_REQUIRE(threejs_missing());
+  TempDir tmp;
+  for (const AsfCase& c : kAsfCases) {
+    SCOPED_TRACE(case_name(c));
+    std::string skip;
+    const std::optional<Written> w = convert_asf_case(c, tmp.path, skip);
+    if (!w) GTEST_SKIP() << skip;
+    check_threejs(*w, tmp.path, case_name(c));
   }
 }
 
@@ -475,44 +569,31 @@ TEST(ClientsAssimp, LoadsOurBvhWithOurWorldPositions) {
   TempDir tmp;
   for (const Case& c : kCases) {
     SCOPED_TRACE(case_name(c));
-    const Written w = write_case(c, tmp.path);
-    const fs::path csv = tmp.path / "assimp.csv";
-    ASSERT_TRUE(run_probe(quote(assimp_probe_path()) + " " + quote(w.bvh) + " " + quote(csv) + " --frames " +
-                              frames_arg(w) + " --end-sites",
-                          tmp.path / "assimp.log"));
-    const Positions ours = our_positions(w.original, w.names, w.begin, w.end, true, true);
-    expect_agreement(ours, read_probe_csv(csv), client_tolerance(w.original.skeleton), "Assimp " + case_name(c));
+    check_assimp(write_case(c, tmp.path), tmp.path, case_name(c));
   }
 }
 
-// `assimp info` (the stock CLI) sees every joint as a node with an animation channel and every End
-// Site as one more node.
 TEST(ClientsAssimp, InfoCountsNodesAndChannels) {
   REQUIRE_SHARED();
-  CLIENT_REQUIRE(on_path("assimp") ? std::nullopt
-                                   : std::optional<std::string>("assimp CLI not on PATH (apt-get install assimp-utils)"));
+  CLIENT_REQUIRE(assimp_cli_missing());
   TempDir tmp;
   for (const Case& c : kCases) {
     SCOPED_TRACE(case_name(c));
-    const Written w = write_case(c, tmp.path);
-    const fs::path log = tmp.path / "info.log";
-    ASSERT_EQ(run("assimp info " + quote(w.bvh), log), 0) << slurp(log);
-    std::istringstream in(slurp(log));
-    std::string line;
-    int nodes = -1, channels = -1, animations = -1;
-    while (std::getline(in, line)) {
-      auto value = [&](const char* key) {
-        const std::string k = key;
-        return line.rfind(k, 0) == 0 ? std::stoi(line.substr(k.size())) : -1;
-      };
-      if (int v = value("Nodes:"); v >= 0) nodes = v;
-      if (int v = value("Animation Channels:"); v >= 0) channels = v;
-      if (int v = value("Animations:"); v >= 0) animations = v;
-    }
-    const int joints = w.original.skeleton.joint_count();
-    EXPECT_EQ(nodes, joints + w.end_site_count);
-    EXPECT_EQ(channels, joints);
-    EXPECT_EQ(animations, 1);
+    check_assimp_info(write_case(c, tmp.path), tmp.path);
+  }
+}
+
+TEST(ClientsAssimp, LoadsOurAsfAmcConversion) {
+  REQUIRE_SHARED();
+  CLIENT_REQUIRE(assimp_missing());
+  TempDir tmp;
+  for (const AsfCase& c : kAsfCases) {
+    SCOPED_TRACE(case_name(c));
+    std::string skip;
+    const std::optional<Written> w = convert_asf_case(c, tmp.path, skip);
+    if (!w) GTEST_SKIP() << skip;
+    check_assimp(*w, tmp.path, case_name(c));
+    check_assimp_info(*w, tmp.path);
   }
 }
 

@@ -599,6 +599,16 @@ TEST(ClientsAssimp, LoadsOurAsfAmcConversion) {
 
 // Blender, live: opt-in with VTMOTION_BLENDER_LIVE=1 (about 20 s; CI does not install Blender, the
 // stored fixture test covers it there).
+void check_blender(const Written& w, const fs::path& dir, const std::string& what) {
+  const fs::path csv = dir / "blender.csv";
+  // No --end-sites: Blender moves the tail of a zero-length leaf bone (our zero End Sites) by 0.1.
+  ASSERT_TRUE(run_probe("blender -b --factory-startup --python " + quote(kProbes / "blender_probe.py") + " -- " +
+                            quote(w.bvh) + " " + quote(csv) + " --quaternion --frames " + frames_arg(w),
+                        dir / "blender.log"));
+  const Positions ours = our_positions(w.original, w.names, w.begin, w.end, false, false);
+  expect_agreement(ours, read_probe_csv(csv), 2e-3, "Blender QUATERNION " + what);
+}
+
 TEST(ClientsBlenderLive, LoadsOurBvhWithOurWorldPositions) {
   REQUIRE_SHARED();
   const char* live = std::getenv("VTMOTION_BLENDER_LIVE");
@@ -607,14 +617,14 @@ TEST(ClientsBlenderLive, LoadsOurBvhWithOurWorldPositions) {
   TempDir tmp;
   for (const Case& c : kCases) {
     SCOPED_TRACE(case_name(c));
-    const Written w = write_case(c, tmp.path);
-    const fs::path csv = tmp.path / "blender.csv";
-    // No --end-sites: Blender moves the tail of a zero-length leaf bone (our zero End Sites) by 0.1.
-    ASSERT_TRUE(run_probe("blender -b --factory-startup --python " + quote(kProbes / "blender_probe.py") + " -- " +
-                              quote(w.bvh) + " " + quote(csv) + " --quaternion --frames " + frames_arg(w),
-                          tmp.path / "blender.log"));
-    const Positions ours = our_positions(w.original, w.names, w.begin, w.end, false, false);
-    expect_agreement(ours, read_probe_csv(csv), 2e-3, "Blender QUATERNION " + case_name(c));
+    check_blender(write_case(c, tmp.path), tmp.path, case_name(c));
+  }
+  for (const AsfCase& c : kAsfCases) {
+    SCOPED_TRACE(case_name(c));
+    std::string skip;
+    const std::optional<Written> w = convert_asf_case(c, tmp.path, skip);
+    if (!w) GTEST_SKIP() << skip;
+    check_blender(*w, tmp.path, case_name(c));
   }
 }
 

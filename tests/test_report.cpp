@@ -1,7 +1,12 @@
 // Tests of the report writers: SVG helper, filmstrips, heat maps and the HTML index.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <nlohmann/json.hpp>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -11,6 +16,7 @@
 #include "vtmotion/error.hpp"
 #include "vtmotion/filmstrip.hpp"
 #include "vtmotion/heatmap.hpp"
+#include "vtmotion/region_model.hpp"
 #include "vtmotion/svg.hpp"
 
 namespace {
@@ -645,6 +651,129 @@ TEST(ReportHeatmap, IndexPageListsJointsInOrder) {
   EXPECT_NE(html.find("verify-only"), std::string::npos);
   EXPECT_NE(html.find("Feasible &lt;regions&gt;"), std::string::npos);
   EXPECT_NE(html.find("A&amp;B"), std::string::npos);
+}
+
+// ---- the CLI: vtmotion render / plot as separate processes ----
+namespace fs = std::filesystem;
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+class ReportCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("vtmotion-report-test-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  // Runs `vtmotion ARGS`; returns the exit code, stdout in out.
+  int run(const std::string& args, std::string& out) const {
+    const std::string cmd = quote(VTMOTION_CLI) + " " + args + " 2>" + quote((dir_ / "stderr.txt").string());
+    out.clear();
+    FILE* p = ::popen(cmd.c_str(), "r");
+    if (!p) return -1;
+    char buf[65536];
+    size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+    const int st = ::pclose(p);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  }
+  std::string err() const { return read_text_file(dir_ / "stderr.txt"); }
+  fs::path dir_;
+};
+
+TEST_F(ReportCli, RenderWritesAFilmstripAndRejectsBadArguments) {
+  const fs::path bvh = dir_ / "two.bvh";
+  const MotionFile m = two_joint_motion();
+  write_text_file_atomic(bvh, write_bvh(m.skeleton, m.motion));
+  std::string out;
+  ASSERT_EQ(run("render " + quote(bvh.string()) + " -o " + quote((dir_ / "f.svg").string()) + " --frames 0:3:2 --json", out), 0)
+      << err();
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["frames"], nlohmann::json::array({0, 2}));
+  EXPECT_EQ(j["bones_per_figure"], 1);
+  const XmlDoc d = parse_xml(read_text_file(dir_ / "f.svg"));
+  ASSERT_TRUE(d.ok) << d.error;
+  EXPECT_EQ(d.count("line", "bone"), 2 * 2);
+  EXPECT_NE(run("render " + quote(bvh.string()) + " -o " + quote((dir_ / "g.svg").string()) + " --highlight nope", out), 0);
+  EXPECT_NE(err().find("no joint named 'nope'"), std::string::npos) << err();
+  EXPECT_NE(run("render " + quote(bvh.string()) + " -o " + quote((dir_ / "g.svg").string()) + " --views top", out), 0);
+  EXPECT_NE(run("render " + quote(bvh.string()) + " -o " + quote((dir_ / "g.svg").string()) + " --frames 0:9", out), 0);
+  EXPECT_FALSE(fs::exists(dir_ / "g.svg"));
+}
+
+// A hand-made model: LeftForeArm (a blob around zeta 120, omega 40), Head, and a non-paper joint, in
+// that model order; the index must show the paper's joints first in the paper's order.
+RegionModel hand_made_model() {
+  RegionModel model(2.0);
+  model.profile = "cmu-mb";
+  model.provenance.frames = 1000;
+  JointHistogram& fa = model.get_or_add("LeftForeArm", {"LeftArm", "Spine1", "Spine"}, true);
+  for (int z = 55; z < 65; ++z)
+    for (int w = 15; w < 25; ++w) fa.counts[z * 180 + w] = 10;
+  JointHistogram& head = model.get_or_add("Head", {"Neck", "Spine1", "Spine"}, true);
+  head.counts[88 * 180 + 90] = 990;
+  model.get_or_add("LeftHandThumb", {"LeftHand", "LeftForeArm", "LeftArm"}, true);
+  return model;
+}
+
+TEST_F(ReportCli, PlotWritesOneHeatMapPerJointAndAnIndexInPaperOrder) {
+  const fs::path model = dir_ / "model.json";
+  write_region_model(hand_made_model(), model);
+  std::string out;
+  ASSERT_EQ(run("plot " + quote(model.string()) + " -o " + quote((dir_ / "plots").string()) + " --json", out), 0) << err();
+  const auto j = nlohmann::json::parse(out);
+  ASSERT_EQ(j["joints"].size(), 3u);
+  EXPECT_EQ(j["joints"][0]["joint"], "Head");
+  EXPECT_EQ(j["joints"][1]["joint"], "LeftForeArm");
+  EXPECT_EQ(j["joints"][2]["joint"], "LeftHandThumb");
+  EXPECT_TRUE(j["joints"][2]["share_of_square"].is_null());  // no counts, no region
+  // 100 cells of 16200 hold LeftForeArm's counts; smoothing spreads them a little.
+  const double sq = j["joints"][1]["share_of_square"];
+  EXPECT_GT(sq, 90.0 / 16200);
+  EXPECT_LT(sq, 400.0 / 16200);
+  for (const char* f : {"Head.svg", "LeftForeArm.svg", "LeftHandThumb.svg"}) {
+    SCOPED_TRACE(f);
+    const XmlDoc d = parse_xml(read_text_file(dir_ / "plots" / f));
+    ASSERT_TRUE(d.ok) << d.error;
+  }
+  const XmlDoc fa = parse_xml(read_text_file(dir_ / "plots/LeftForeArm.svg"));
+  EXPECT_EQ(fa.count("path", "outline"), 1);
+  const XmlDoc idx = parse_xml(read_text_file(dir_ / "plots/index.html"));
+  ASSERT_TRUE(idx.ok) << idx.error;
+  const auto imgs = idx.all("img");
+  ASSERT_EQ(imgs.size(), 3u);
+  EXPECT_EQ(imgs[0]->attrs.at("src"), "Head.svg");
+  EXPECT_EQ(imgs[1]->attrs.at("src"), "LeftForeArm.svg");
+  // --joints picks and orders; an unknown joint is an error.
+  ASSERT_EQ(run("plot " + quote(model.string()) + " -o " + quote((dir_ / "two").string()) + " --joints LeftForeArm --json", out), 0);
+  EXPECT_EQ(nlohmann::json::parse(out)["joints"].size(), 1u);
+  EXPECT_NE(run("plot " + quote(model.string()) + " -o " + quote((dir_ / "bad").string()) + " --joints Tail", out), 0);
+  EXPECT_NE(err().find("no joint 'Tail'"), std::string::npos) << err();
+  EXPECT_NE(run("plot " + quote((dir_ / "missing.json").string()) + " -o " + quote((dir_ / "bad").string()), out), 0);
+}
+
+TEST_F(ReportCli, PlotOverlaysAMotionsTrajectory) {
+  const fs::path bvh = fs::path(VTMOTION_SHARED_DIR) / "data/cmu-mb/02_01.bvh";
+  if (!fs::exists(bvh)) GTEST_SKIP() << "shared data not found: " << bvh;
+  const fs::path model = dir_ / "model.json";
+  write_region_model(hand_made_model(), model);
+  std::string out;
+  ASSERT_EQ(run("plot " + quote(model.string()) + " -o " + quote((dir_ / "plots").string()) + " --overlay " +
+                    quote(bvh.string()) + " --json",
+                out),
+            0)
+      << err();
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["joints"][0]["overlay_frames"], 344);  // Head
+  EXPECT_EQ(j["joints"][1]["overlay_frames"], 344);  // LeftForeArm
+  const XmlDoc d = parse_xml(read_text_file(dir_ / "plots/LeftForeArm.svg"));
+  ASSERT_TRUE(d.ok) << d.error;
+  EXPECT_EQ(d.count("path", "trajectory"), 1);
 }
 
 }  // namespace

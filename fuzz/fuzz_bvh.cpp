@@ -1,7 +1,9 @@
 // libFuzzer target for the BVH reader and writer.
 // Any input: parse_bvh either succeeds or throws ParseError. On success the motion is written
-// with write_bvh and read back, which must succeed with the same joints and frames; writing the
-// re-read file again must give the same channel layout (the writer's output is a fixed point).
+// with write_bvh and read back, which must succeed with the same joints, frames and world positions
+// (first 16 frames, forward_kinematics_fast); writing the re-read file again must give the same
+// channel layout (the writer's output is a fixed point).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -10,6 +12,7 @@
 #include <string_view>
 
 #include "vtmotion/bvh.hpp"
+#include "vtmotion/kinematics.hpp"
 
 namespace {
 
@@ -25,6 +28,31 @@ void check_motion(const vtmotion::MotionFile& m, const char* stage) {
   if (!(m.motion.frame_time > 0) || !std::isfinite(m.motion.frame_time)) fail(stage, "frame time not positive and finite");
   for (double v : m.motion.values)
     if (!std::isfinite(v)) fail(stage, "non-finite value");
+}
+
+// The writer may change channels and rotation orders but must keep every joint's world position.
+void check_same_pose(const vtmotion::MotionFile& a, const vtmotion::MotionFile& b) {
+  vtmotion::KinematicsWorkspace<double> wa, wb;
+  const int frames = std::min(a.motion.frame_count, 16);
+  for (int f = 0; f < frames; ++f) {
+    const double* row = a.motion.frame(f).data();
+    // Every world position is bounded by the sum of the translations along the way.
+    double scale = 1;
+    for (int i = 0; i < a.skeleton.joint_count(); ++i) {
+      const auto t = vtmotion::local_translation(a.skeleton.joint(i), a.skeleton.layout(i), row);
+      scale += t.cwiseAbs().sum();
+    }
+    if (!std::isfinite(scale) || scale > 1e150) return;  // products could overflow: nothing to compare
+    vtmotion::forward_kinematics_fast(a.skeleton, row, wa);
+    vtmotion::forward_kinematics_fast(b.skeleton, b.motion.frame(f).data(), wb);
+    for (int i = 0; i < a.skeleton.joint_count(); ++i) {
+      const double d = (wa.world_position[i] - wb.world_position[i]).cwiseAbs().maxCoeff();
+      if (!(d <= 1e-7 * scale))
+        fail("world position changed on round trip:",
+             "frame " + std::to_string(f) + " joint " + a.skeleton.joint(i).name + " by " + std::to_string(d) +
+                 " (scale " + std::to_string(scale) + ")");
+    }
+  }
 }
 
 }  // namespace
@@ -58,6 +86,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (again.skeleton.parent(i) != parsed.skeleton.parent(i)) fail("parent changed on round trip");
     if (again.skeleton.joint(i).name != parsed.skeleton.joint(i).name) fail("joint name changed on round trip", parsed.skeleton.joint(i).name);
   }
+  check_same_pose(parsed, again);
 
   // The writer's output is in its normal form: writing it again keeps the channel count.
   std::string twice;

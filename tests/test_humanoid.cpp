@@ -105,13 +105,16 @@ TEST(Humanoid, EverySharedRigMapsThePaperJoints) {
     const auto zero = zero_length_joints(m.skeleton);
     for (const auto& canon : paper_joint_order()) {
       const auto j = map.joint_of(canon);
-      if (j) EXPECT_FALSE(zero[*j]) << canon;
+      if (j) {
+        EXPECT_FALSE(zero[*j]) << canon;
+      }
     }
     // The structural mapping agrees with the profile on every paper joint it maps.
     const HumanoidMapping generic = map_humanoid(m.skeleton, find_builtin_profile("generic"));
     for (const auto& canon : paper_joint_order())
-      if (generic.joint_of(canon) && map.joint_of(canon) && map.profile != "generic")
+      if (generic.joint_of(canon) && map.joint_of(canon) && map.profile != "generic") {
         EXPECT_EQ(*generic.joint_of(canon), *map.joint_of(canon)) << canon;
+      }
     ++checked;
   }
   if (checked == 0) GTEST_SKIP() << "no shared data";

@@ -3,6 +3,10 @@
 
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <cstdio>
+#include <algorithm>
 
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/error.hpp"
@@ -138,7 +142,7 @@ TEST(ReferenceJoints, RuleOnHandMadeRig) {
   js.push_back(joint("L_Thigh", 1, {10, 0, 0}));                 // 5
   js.push_back(joint("L_Knee", 5, {0, -45, 0}));                 // 6
   js.push_back(joint("L_Ankle", 6, {0, -45, 0}));                // 7
-  js.push_back(joint("Waist", 1, {0, 1e-7, 0}));                 // 8 zero-length (1e-7 < 1e-5 * 190)
+  js.push_back(joint("Waist", 1, {0, 1e-7, 0}));                 // 8 zero-length (1e-7 < 1e-4 * 190)
   js.push_back(joint("Belly", 8, {0, 20, 0}));                   // 9
   js.push_back(joint("Chest", 9, {0, 20, 0}));                   // 10
   js.push_back(joint("Neck", 10, {0, 20, 0}));                   // 11
@@ -172,4 +176,128 @@ TEST(ReferenceJoints, ProfileOverridesReplaceTheRule) {
   EXPECT_EQ(rule.at("Spine1"), (std::array<std::string, 3>{"Spine", "Hips", "RightUpLeg"}));
   const Table canon = named(m.skeleton, canonical_reference_joints(m.skeleton, map));
   EXPECT_EQ(canon.at("Spine"), (std::array<std::string, 3>{"Hips", "LeftUpLeg", "LeftLeg"}));
+}
+
+// Any tree: the rule never crashes, references are distinct, never the joint itself, never
+// zero-length, and "buildable" means exactly "all three are ancestors".
+TEST(ReferenceJoints, RandomTreesAreWellFormed) {
+  std::mt19937 rng(5);
+  int analysed = 0, verify_only = 0;
+  for (int t = 0; t < 300; ++t) {
+    const int n = 1 + static_cast<int>(rng() % 40);
+    std::vector<Joint> js(n);
+    for (int i = 0; i < n; ++i) {
+      static const char* const kSuffix[3] = {"_L", "_R", ""};
+      char name[32];
+      std::snprintf(name, sizeof name, "j%d%s", i, kSuffix[rng() % 3]);
+      js[i].name = name;
+      js[i].parent = i == 0 ? -1 : static_cast<int>(rng() % i);
+      js[i].offset = rng() % 4 == 0 ? Eigen::Vector3d::Zero()
+                                    : Eigen::Vector3d(double(rng() % 7) - 3, double(rng() % 7) - 3, double(rng() % 7) - 3);
+    }
+    // Depth-first order is required: sort by building the DFS order.
+    std::vector<std::vector<int>> kids(n);
+    for (int i = 1; i < n; ++i) kids[js[i].parent].push_back(i);
+    std::vector<int> order, stack{0};
+    while (!stack.empty()) {
+      const int j = stack.back();
+      stack.pop_back();
+      order.push_back(j);
+      for (auto it = kids[j].rbegin(); it != kids[j].rend(); ++it) stack.push_back(*it);
+    }
+    std::vector<int> pos(n);
+    for (int k = 0; k < n; ++k) pos[order[k]] = k;
+    std::vector<Joint> dfs(n);
+    for (int k = 0; k < n; ++k) {
+      dfs[k] = js[order[k]];
+      dfs[k].parent = js[order[k]].parent < 0 ? -1 : pos[js[order[k]].parent];
+    }
+    const Skeleton sk(dfs);
+    const auto zero = zero_length_joints(sk);
+    const HumanoidMapping map = map_humanoid(sk);
+    for (const auto& r : analysed_joints(sk, map)) {
+      ASSERT_GE(r.joint, 1);
+      ASSERT_FALSE(zero[r.joint]);
+      bool all_anc = true;
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_NE(r.refs[k], r.joint);
+        ASSERT_GE(r.refs[k], 0);
+        ASSERT_FALSE(zero[r.refs[k]]);
+        bool anc = false;
+        for (int p = sk.parent(r.joint); p >= 0; p = sk.parent(p)) anc = anc || p == r.refs[k];
+        all_anc = all_anc && anc;
+      }
+      ASSERT_NE(r.refs[0], r.refs[1]);
+      ASSERT_NE(r.refs[1], r.refs[2]);
+      ASSERT_NE(r.refs[0], r.refs[2]);
+      ASSERT_EQ(r.buildable, all_anc);
+      ++analysed;
+      verify_only += r.buildable ? 0 : 1;
+    }
+  }
+  EXPECT_GT(analysed, 1000);
+  EXPECT_GT(verify_only, 100);
+}
+
+#ifdef VTMOTION_CLI
+namespace {
+std::string run_cli(const std::string& args, int* rc) {
+  const std::string cmd = std::string(VTMOTION_CLI) + " " + args + " 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t got;
+  while ((got = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, got);
+  *rc = pclose(p);
+  return out;
+}
+}  // namespace
+
+TEST(ReferenceJoints, CliRefsAndAngles) {
+  const auto path = shared("data/cmu-mb/02_01.bvh");
+  REQUIRE_SHARED(path);
+  int rc = 0;
+  const auto j = nlohmann::json::parse(run_cli("refs --json " + path.string(), &rc));
+  ASSERT_EQ(rc, 0);
+  ASSERT_EQ(j["joints"].size(), 20u);
+  EXPECT_EQ(j["joints"][0]["joint"], "Head");
+  EXPECT_EQ(j["joints"][1]["joint"], "Neck1");
+  EXPECT_EQ(j["joints"][3]["joint"], "Spine");
+  EXPECT_EQ(j["joints"][3]["refs"], nlohmann::json({"Hips", "RightUpLeg", "RightLeg"}));
+  EXPECT_EQ(j["joints"][3]["buildable"], false);
+  EXPECT_EQ(j["joints"][0]["buildable"], true);
+  EXPECT_EQ(j["profile"], "cmu-mb");
+  const std::string csv = run_cli("angles " + path.string() + " --frames 10:12", &rc);
+  ASSERT_EQ(rc, 0);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "frame,joint,zeta,omega");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * 20);
+  EXPECT_NE(csv.find("\n10,Spine,"), std::string::npos);
+  EXPECT_NE(csv.find("\n11,RightToeBase,"), std::string::npos);
+  run_cli("angles /nonexistent.bvh", &rc);
+  EXPECT_NE(rc, 0);
+  run_cli("refs " + path.string() + " --profile nosuchprofile", &rc);
+  EXPECT_NE(rc, 0);
+}
+#endif
+
+// CC_Base: exporter noise (1e-5..2e-4 cm offsets) counts as zero-length; real bones do not.
+TEST(ReferenceJoints, CcBaseNearZeroOffsetsAreZeroLength) {
+  const auto path = shared("data/cmu-ccbase/002_01.bvh");
+  REQUIRE_SHARED(path);
+  const MotionFile m = read_bvh(path);
+  const auto zero = zero_length_joints(m.skeleton);
+  std::vector<std::string> z;
+  for (int i = 0; i < m.skeleton.joint_count(); ++i)
+    if (zero[i]) z.push_back(m.skeleton.joint(i).name);
+  EXPECT_EQ(z.size(), 14u);
+  for (const char* name : {"CC_Base_Pelvis", "CC_Base_L_ThighTwist01", "CC_Base_R_CalfTwist01", "CC_Base_L_ForearmTwist01",
+                           "CC_Base_FacialBone", "CC_Base_R_ElbowShareBone"})
+    EXPECT_NE(std::find(z.begin(), z.end(), name), z.end()) << name;
+  for (const char* name : {"CC_Base_Teeth01", "CC_Base_L_Thigh", "CC_Base_Waist", "CC_Base_R_Pinky3"})
+    EXPECT_EQ(std::find(z.begin(), z.end(), name), z.end()) << name;
+  // The thighs' r1 is the hip itself, not the zero-length pelvis 7e-5 cm away.
+  const auto refs = reference_joints(m.skeleton);
+  const Table t = named(m.skeleton, refs);
+  EXPECT_EQ(t.at("CC_Base_L_Thigh"), (std::array<std::string, 3>{"CC_Base_Hip", "CC_Base_Waist", "CC_Base_Spine01"}));
+  EXPECT_EQ(t.at("CC_Base_Waist"), (std::array<std::string, 3>{"CC_Base_Hip", "CC_Base_R_Thigh", "CC_Base_R_Calf"}));
 }

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <random>
 
+#include "vtmotion/asf_amc.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/kinematics.hpp"
 #include "vtmotion/vector_torsion.hpp"
@@ -257,4 +258,45 @@ TEST(VectorTorsion, LeftRightTwinsRoughlyMirrored) {
       EXPECT_GT(std::abs(wrap_diff(mean_left, 180)), 60.0) << twin;
     }
   }
+}
+
+// The same trial read from the ASF/AMC and from the MotionBuilder BVH: the canonical tables give the
+// same angles for the joints whose positions agree (legs, Spine, Spine1: DOMAIN.md section 7);
+// the arms, neck and head differ because the BVH drops the ASF's thorax bone (measured: LeftArm's
+// zeta by up to 26 degrees), which is what a model learned on one applied to the other would see.
+TEST(VectorTorsion, AsfAndMotionBuilderAgreeWhereTheirPositionsDo) {
+  const auto asf = shared("data/cmu-asfamc/02.asf"), amc = shared("data/cmu-asfamc/02_01.amc"),
+             bvh = shared("data/cmu-mb/02_01.bvh");
+  if (!std::filesystem::exists(asf) || !std::filesystem::exists(bvh)) GTEST_SKIP() << "shared data not found";
+  MotionFile a;
+  try {
+    a = read_asf_amc(asf, amc);
+  } catch (const std::exception& e) {
+    GTEST_SKIP() << "ASF/AMC reader not available: " << e.what();
+  }
+  const MotionFile b = read_bvh(bvh);
+  const HumanoidMapping ma = map_humanoid(a.skeleton), mb = map_humanoid(b.skeleton);
+  ASSERT_EQ(ma.profile, "cmu-asf");
+  ASSERT_EQ(mb.profile, "cmu-mb");
+  const auto ra = canonical_reference_joints(a.skeleton, ma), rb = canonical_reference_joints(b.skeleton, mb);
+  ASSERT_EQ(ra.size(), 18u);
+  ASSERT_EQ(rb.size(), 18u);
+  const int frames = std::min(a.motion.frame_count, b.motion.frame_count - 1);
+  const MotionAngles xa = motion_angles(a.skeleton, a.motion, ra, {0, frames, 1});
+  const MotionAngles xb = motion_angles(b.skeleton, b.motion, rb, {1, frames + 1, 1});  // AMC frame k = BVH k+1
+  double worst_same = 0, worst_arm = 0;
+  for (size_t k = 0; k < 18; ++k) {
+    const std::string& c = paper_joint_order()[k];
+    ASSERT_EQ(ma.canonical_of_joint[ra[k].joint], c);
+    const bool same = c.find("Leg") != std::string::npos || c.find("Foot") != std::string::npos ||
+                      c.find("Toe") != std::string::npos || c == "Spine" || c == "Spine1";
+    for (int f = 0; f < frames; ++f) {
+      const double dz = std::abs(xa.zeta(f, static_cast<int>(k)) - xb.zeta(f, static_cast<int>(k)));
+      const double dw = std::abs(wrap_diff(xa.omega(f, static_cast<int>(k)), xb.omega(f, static_cast<int>(k))));
+      if (same) worst_same = std::max({worst_same, dz, dw});
+      if (c == "LeftArm") worst_arm = std::max(worst_arm, dz);
+    }
+  }
+  EXPECT_LT(worst_same, 0.01);  // measured 2.2e-3 degrees
+  EXPECT_GT(worst_arm, 5.0);    // measured 25.7 degrees
 }

@@ -63,9 +63,10 @@ bool is_paper_joint(std::string_view canonical);
 
 // A joint is zero-length (shares its parent's position; never analysed, never a reference) when it
 // is not a root and |offset| <= kZeroLengthRelative * skeleton.rest_height() (or exactly 0). The
-// tolerance is relative so that exporters' rounding noise (CC_Base twist bones: 1e-5 cm offsets on a
-// 170 cm rig) counts as zero, while the shortest real bones (CMU finger: 0.66 of 26) are far above.
-inline constexpr double kZeroLengthRelative = 1e-5;
+// tolerance is relative so that exporters' rounding noise (CC_Base twist bones: up to 2e-4 cm on a
+// rig of rest extent 132 cm, 1.5e-6 relative) counts as zero, while the shortest real bones in the
+// shared data (CC_Base_Teeth01 1.7e-3, fingers 1.2e-2 relative) are far above.
+inline constexpr double kZeroLengthRelative = 1e-4;
 double zero_length_tolerance(const Skeleton& skeleton);
 bool is_zero_length(const Skeleton& skeleton, int joint, double tolerance);
 // Per joint: true when zero-length (roots are never zero-length).

@@ -155,12 +155,9 @@ RigProfile cmu_daz() {
       {"HipJoint", "Buttock"}, {"UpLeg", "Thigh"},   {"Leg", "Shin"},   {"Foot", "Foot"},  {"ToeBase", "Toe"},
       {"Shoulder", "Collar"},  {"Arm", "Shldr"},     {"ForeArm", "ForeArm"}, {"Hand", "Hand"}, {"Eye", "Eye"}};
   for (const auto& [canon, n] : names) sided(j, canon, {std::string("l") + n}, {std::string("r") + n});
-  for (const char* finger : {"Thumb", "Index", "Ring", "Pinky"})
-    for (int k = 1; k <= 3; ++k)
-      sided(j, std::string("Hand") + finger + std::to_string(k), {"l" + std::string(finger) + std::to_string(k)},
-            {"r" + std::string(finger) + std::to_string(k)});
-  for (int k = 1; k <= 3; ++k)
-    sided(j, "HandMiddle" + std::to_string(k), {"lMid" + std::to_string(k)}, {"rMid" + std::to_string(k)});
+  for (const auto& [canon, daz] : std::vector<std::pair<std::string, std::string>>{
+           {"Thumb", "Thumb"}, {"Index", "Index"}, {"Middle", "Mid"}, {"Ring", "Ring"}, {"Pinky", "Pinky"}})
+    for (const std::string k : {"1", "2", "3"}) sided(j, "Hand" + canon + k, {"l" + daz + k}, {"r" + daz + k});
   return p;
 }
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -259,20 +260,47 @@ TEST(ReferenceJoints, CliRefsAndAngles) {
   int rc = 0;
   const auto j = nlohmann::json::parse(run_cli("refs --json " + path.string(), &rc));
   ASSERT_EQ(rc, 0);
-  ASSERT_EQ(j["joints"].size(), 20u);
-  EXPECT_EQ(j["joints"][0]["joint"], "Head");
-  EXPECT_EQ(j["joints"][1]["joint"], "Neck1");
-  EXPECT_EQ(j["joints"][3]["joint"], "Spine");
-  EXPECT_EQ(j["joints"][3]["refs"], nlohmann::json({"Hips", "RightUpLeg", "RightLeg"}));
-  EXPECT_EQ(j["joints"][3]["buildable"], false);
-  EXPECT_EQ(j["joints"][0]["buildable"], true);
-  EXPECT_EQ(j["profile"], "cmu-mb");
+  ASSERT_TRUE(j.is_array());
+  ASSERT_EQ(j.size(), 20u);
+  EXPECT_EQ(j[0]["joint"], "Head");
+  EXPECT_EQ(j[1]["joint"], "Neck1");
+  EXPECT_EQ(j[1]["canonical"], "Neck");
+  EXPECT_EQ(j[3]["joint"], "Spine");
+  EXPECT_EQ(j[3]["refs"], nlohmann::json({"Hips", "RightUpLeg", "RightLeg"}));
+  EXPECT_EQ(j[3]["buildable"], false);
+  EXPECT_EQ(j[0]["buildable"], true);
+  EXPECT_EQ(j[19]["joint"], "RightHandIndex1");
+  // ASF/AMC input through load_motion: joints named after the bones.
+  const auto asf = shared("data/cmu-asfamc/02.asf"), amc = shared("data/cmu-asfamc/02_01.amc");
+  if (std::filesystem::exists(asf)) {
+    const auto ja = nlohmann::json::parse(run_cli("refs --json --table canonical " + asf.string() + " " + amc.string(), &rc));
+    ASSERT_EQ(rc, 0);
+    ASSERT_EQ(ja.size(), 18u);
+    EXPECT_EQ(ja[10]["joint"], "lfemur");
+    EXPECT_EQ(ja[10]["refs"], nlohmann::json({"root", "upperback", "thorax"}));
+    const std::string a = run_cli("angles " + asf.string() + " " + amc.string() + " --frames 0:1 --canonical", &rc);
+    ASSERT_EQ(rc, 0);
+    EXPECT_NE(a.find("\n0,LeftUpLeg,"), std::string::npos);
+  }
   const std::string csv = run_cli("angles " + path.string() + " --frames 10:12", &rc);
   ASSERT_EQ(rc, 0);
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "frame,joint,zeta,omega");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * 20);
   EXPECT_NE(csv.find("\n10,Spine,"), std::string::npos);
   EXPECT_NE(csv.find("\n11,RightToeBase,"), std::string::npos);
+  // A profile file: the mapping of cmu-mb's paper joints plus an override.
+  const auto prof = std::filesystem::temp_directory_path() / "vt_cli_profile_test.json";
+  {
+    std::ofstream(prof) << R"({"name": "mine", "joints": {"Hips": "Hips", "Spine": "Spine", "Spine1": "Spine1",
+                           "LeftUpLeg": "LeftUpLeg", "LeftLeg": "LeftLeg"},
+                           "references": {"Spine": ["Hips", "LeftUpLeg", "LeftLeg"]}})";
+  }
+  const auto jp = nlohmann::json::parse(run_cli("refs --json --table canonical --profile " + prof.string() + " " + path.string(), &rc));
+  std::filesystem::remove(prof);
+  ASSERT_EQ(rc, 0);
+  ASSERT_EQ(jp.size(), 3u);  // Spine (overridden), LeftUpLeg, LeftLeg have all references mapped
+  EXPECT_EQ(jp[0]["joint"], "Spine");
+  EXPECT_EQ(jp[0]["refs"], nlohmann::json({"Hips", "LeftUpLeg", "LeftLeg"}));
   run_cli("angles /nonexistent.bvh", &rc);
   EXPECT_NE(rc, 0);
   run_cli("refs " + path.string() + " --profile nosuchprofile", &rc);

@@ -43,12 +43,7 @@ int run_refs(const std::vector<std::string>& inputs, bool json, const std::strin
   }
   auto canon = [&](int j) { return mapping.canonical_of_joint[j]; };
   if (json) {
-    nlohmann::json out;
-    out["file"] = m.source;
-    out["profile"] = mapping.profile;
-    out["table"] = table;
-    out["paper_joints_mapped"] = mapped_paper_joints(mapping);
-    auto& list = out["joints"] = nlohmann::json::array();
+    nlohmann::json list = nlohmann::json::array();
     for (const auto& r : refs) {
       nlohmann::json o;
       o["joint"] = sk.joint(r.joint).name;
@@ -57,7 +52,7 @@ int run_refs(const std::vector<std::string>& inputs, bool json, const std::strin
       o["canonical"] = canon(r.joint).empty() ? nlohmann::json(nullptr) : nlohmann::json(canon(r.joint));
       list.push_back(std::move(o));
     }
-    std::cout << out.dump(2) << "\n";
+    std::cout << list.dump(2) << "\n";
     return 0;
   }
   std::cout << fmt::format("file     {}\nprofile  {} ({} of 18 paper joints mapped)\ntable    {}\n\n", m.source,
@@ -91,7 +86,7 @@ void setup(CLI::App& app, Runner& run) {
   auto profile = std::make_shared<std::string>();
   auto table = std::make_shared<std::string>("rule");
   app.add_option("FILE", *inputs, "a BVH file, or SKELETON.asf MOTION.amc")->required()->expected(1, 2);
-  app.add_flag("--json", *json, "print JSON: {file, profile, table, joints: [{joint, refs: [r1, r2, r3], buildable, canonical}]}");
+  app.add_flag("--json", *json, "print JSON: a list of {joint, refs: [r1, r2, r3], buildable, canonical} (joints named as in the file; canonical is null where unmapped)");
   app.add_option("--profile", *profile, "rig profile: a built-in name (cmu-mb, cmu-asf, cmu-daz, bandai-namco, cc-base, mixamo, generic) or a JSON profile file; default: detected");
   app.add_option("--table", *table, "rule, canonical or analysed")->check(CLI::IsMember({"rule", "canonical", "analysed"}));
   run = [=] { return run_refs(*inputs, *json, *profile, *table); };

@@ -189,8 +189,9 @@ struct RegionPenaltyOptions {
   // The penalty starts at signed distance margin_deg: 0 = at the border, > 0 tolerates that much outside,
   // < 0 keeps the direction that far inside.
   double margin_deg = 0.0;
-  // The hinge starts quadratically over this many degrees so the residual is C1:
-  // h(x) = 0 (x <= 0), x^2 / (2 s) (0 < x < s), x - s / 2 (x >= s). 0 = plain hinge max(0, x).
+  // The hinge starts smoothly over this many degrees so the residual is C2 (its second derivative rises
+  // from 0 and falls back to 0 over [0, s]):
+  // h(x) = 0 (x <= 0), x^3 / s^2 - x^4 / (2 s^3) (0 < x < s), x - s / 2 (x >= s). 0 = plain hinge max(0, x).
   double softness_deg = 1.0;
   // The term fades out smoothly as the references become collinear: weight 0 below fade_begin_deg,
   // 1 above fade_end_deg, smootherstep in between, on the angle asin(frame_sine) between b1 and b2.
@@ -222,7 +223,8 @@ T region_penalty_residual(const RegionDistanceField& field, const RegionPenaltyO
   const T x = field.signed_distance_deg(u) - T(options.margin_deg);
   if (!(scalar_part(x) > 0.0)) return T(0);
   const double soft = options.softness_deg;
-  const T hinge = (soft > 0.0 && scalar_part(x) < soft) ? x * x / T(2.0 * soft) : x - T(0.5 * soft);
+  const T hinge = (soft > 0.0 && scalar_part(x) < soft) ? x * x * x * (T(1.0 / (soft * soft)) - x * T(0.5 / (soft * soft * soft)))
+                                                          : x - T(0.5 * soft);
   return fade * hinge;
 }
 

@@ -204,7 +204,7 @@ Filmstrip draw_filmstrip(const Skeleton& sk, const Motion& motion, const Filmstr
       ".hl{stroke:#d62728;fill:#d62728}.floor{stroke:#9a8f80;stroke-width:1.5}.frame{stroke:#ddd;fill:none}"
       "text{font-size:12px;fill:#222}.small{font-size:10px;fill:#555}</style>\n");
   w.rect(0, 0, out.width_px, out.height_px, svg::attr("fill", "#ffffff"));
-  if (!options.title.empty()) w.text(8, 18, options.title, svg::attr("font-size", "14"));
+  if (!options.title.empty()) w.text(8, 18, options.title, " style=\"font-size:14px\"");
   const double joint_r = 2.6;
   for (int c = 0; c < columns; ++c) {
     const int f = out.frames[c];

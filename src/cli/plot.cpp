@@ -161,10 +161,18 @@ int run_plot(const PlotArgs& a) {
       "Black outline: the feasible region, the smallest set of cells holding {}% of the counts after smoothing on the "
       "sphere ({} degrees). Shares: of the plot's square, and of the sphere's area (cells weighted by sin zeta).",
       100.0 * a.mass, a.smoothing));
-  notes.push_back(
-      "Reference joints: the paper's Table I (the default). Read backwards a torsion quadruple gives the same angle, so "
-      "Spine (RightLeg, RightUpLeg, Hips, Spine) and RightLeg (Spine, Hips, RightUpLeg, RightLeg) always share omega, and "
-      "so do Spine1 and RightUpLeg: their heat maps differ only in zeta.");
+  // Table I's quadruples that are one another read backwards (DOMAIN.md section 2), when the model uses them.
+  auto refs_are = [&](const char* joint, std::array<std::string, 3> refs) {
+    const JointHistogram* h = model.find(joint);
+    return h && h->refs == refs;
+  };
+  if (refs_are("Spine", {"Hips", "RightUpLeg", "RightLeg"}) && refs_are("RightLeg", {"RightUpLeg", "Hips", "Spine"}))
+    notes.push_back(
+        "Reference joints: the paper's Table I (the default). Read backwards a torsion quadruple gives the same angle, "
+        "so Spine (RightLeg, RightUpLeg, Hips, Spine) and RightLeg (Spine, Hips, RightUpLeg, RightLeg) always share "
+        "omega, and so do Spine1 and RightUpLeg: their heat maps differ only in zeta.");
+  else
+    notes.push_back("Reference joints: as stored in the model (r1, r2, r3 under each plot).");
   if (!a.overlay.empty())
     notes.push_back("Red line: the (zeta, omega) trajectory of " + overlay.label +
                     " (filled dot = first frame, open dot = last), broken where omega wraps.");

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -204,13 +205,19 @@ class Reporter : public benchmark::ConsoleReporter {
   std::map<std::string, Row> rows;
   std::vector<std::string> order;
 
+  std::set<std::string> medians_;
+
   Reporter() : ConsoleReporter(isatty(1) ? OO_ColorTabular : OO_Tabular) {}
 
   void ReportRuns(const std::vector<Run>& reports) override {
     std::vector<Run> runs = reports;
     for (auto& r : runs) {
-      if (r.error_occurred || r.run_type != Run::RT_Iteration) continue;
-      const std::string name = r.benchmark_name();
+      // With --benchmark_repetitions the summary keeps the median; otherwise the (last) run.
+      const bool median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
+      if (r.error_occurred || (r.run_type != Run::RT_Iteration && !median)) continue;
+      const std::string name = r.run_name.str();
+      if (!median && medians_.count(name)) continue;
+      if (median) medians_.insert(name);
       Row row;
       if (auto it = r.counters.find("bytes_per_second"); it != r.counters.end()) row.bytes_per_second = it->second.value;
       if (auto it = r.counters.find("frames_per_second"); it != r.counters.end()) row.frames_per_second = it->second.value;

@@ -114,9 +114,16 @@ void RegionModel::merge(const RegionModel& other) {
   if (other.zeta_bins_ != zeta_bins_ || other.omega_bins_ != omega_bins_)
     throw Error("cannot merge models with different bin sizes (" + std::to_string(bin_deg_) + " and " +
                 std::to_string(other.bin_deg_) + " degrees)");
-  for (const auto& oh : other.joints) {
-    if (const JointHistogram* mine = find(oh.joint); mine && mine->buildable != oh.buildable)
+  for (const auto& oh : other.joints) {  // check everything first: a failed merge changes nothing
+    const JointHistogram* mine = find(oh.joint);
+    if (!mine) continue;
+    if (mine->refs != oh.refs)
+      throw Error("joint " + oh.joint + ": references " + mine->refs[0] + ", " + mine->refs[1] + ", " + mine->refs[2] +
+                  " in one model but " + oh.refs[0] + ", " + oh.refs[1] + ", " + oh.refs[2] + " in the other");
+    if (mine->buildable != oh.buildable)
       throw Error("joint " + oh.joint + " is buildable in one model and verify-only in the other");
+  }
+  for (const auto& oh : other.joints) {
     JointHistogram& h = get_or_add(oh.joint, oh.refs, oh.buildable);
     for (std::size_t i = 0; i < h.counts.size(); ++i) h.counts[i] += oh.counts[i];
   }

@@ -1,0 +1,90 @@
+// vtmotion learn INPUTS... -o MODEL: learn (zeta, omega) histograms per joint from motion files.
+#include <fmt/format.h>
+
+#include <iostream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "cli/common.hpp"
+#include "cli/region_options.hpp"
+#include "vtmotion/learn.hpp"
+
+namespace vtmotion::cli {
+namespace {
+
+struct LearnArgs {
+  std::vector<std::string> inputs;
+  std::string output;
+  double bin = 2.0;
+  int threads = 0;
+  std::string shard;
+  std::string profile;
+  bool all_joints = false;
+  bool json = false;
+};
+
+int run_learn(const LearnArgs& a) {
+  std::vector<MotionInput> inputs = collect_motion_inputs(a.inputs);
+  if (!a.shard.empty()) {
+    const auto [k, n] = parse_shard(a.shard);
+    inputs = shard_inputs(inputs, k, n);
+  }
+  if (inputs.empty()) throw Error("no motion files found (BVH, or AMC with its ASF)");
+  RigProfile profile_storage;
+  LearnOptions opt;
+  opt.bin_deg = a.bin;
+  opt.threads = a.threads;
+  opt.all_joints = a.all_joints;
+  opt.profile = resolve_profile(a.profile, profile_storage);
+  Progress progress("learn", static_cast<long long>(inputs.size()));
+  const bool terminal = stderr_is_terminal();
+  opt.on_file = [&](const LearnFileReport& r) {
+    if (!r.ok) {
+      if (terminal) std::cerr << "\r\033[K";
+      std::cerr << "skipped " << r.error << "\n";
+    }
+    progress.update(static_cast<long long>(r.done));
+  };
+  const LearnResult result = learn_regions(inputs, opt);
+  if (result.files_ok == 0) throw Error(fmt::format("none of the {} files could be learned", inputs.size()));
+  write_region_model(result.model, a.output);
+  if (a.json) {
+    nlohmann::json j;
+    j["model"] = a.output;
+    j["files_ok"] = result.files_ok;
+    j["files_failed"] = result.files_failed;
+    j["frames"] = result.frames;
+    j["profile"] = result.model.profile;
+    j["joints"] = nlohmann::json::array();
+    for (const auto& h : result.model.joints) j["joints"].push_back(h.joint);
+    auto& f = j["failures"] = nlohmann::json::array();
+    for (const auto& r : result.failures) f.push_back({{"file", r.input}, {"error", r.error}});
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << fmt::format("learned {} files ({} frames), {} failed, {} joints, profile {} -> {}\n", result.files_ok,
+                             result.frames, result.files_failed, result.model.joints.size(), result.model.profile, a.output);
+  }
+  return 0;
+}
+
+void setup(CLI::App& app, Runner& run) {
+  app.description(
+      "Learn per-joint (zeta, omega) histograms from motion files into a region model (JSON, see "
+      "constraints/README.md). Inputs: BVH files, AMC files (paired with SUBJECT.asf beside them), folders "
+      "(searched recursively) or @LIST files (one path per line). Files that fail are reported and skipped; "
+      "exit 1 when none could be learned.");
+  auto a = std::make_shared<LearnArgs>();
+  app.add_option("INPUTS", a->inputs, "files, folders or @list.txt")->required();
+  app.add_option("-o,--output", a->output, "the model file to write")->required();
+  app.add_option("--bin", a->bin, "cell size in degrees (must divide 180)")->default_val(2.0);
+  app.add_option("--threads", a->threads, "worker threads (0 = all cores)")->default_val(0);
+  app.add_option("--shard", a->shard, "learn only shard K of N: files i (0-based, sorted by path) with i % N == K-1");
+  app.add_option("--profile", a->profile, "rig profile name (cmu-mb, mixamo, ...) or profile JSON file (default: best built-in per file)");
+  app.add_flag("--all-joints", a->all_joints, "also learn joints outside the paper's 18 (for models of one rig)");
+  app.add_flag("--json", a->json, "print the summary as JSON");
+  run = [=] { return run_learn(*a); };
+}
+Register reg("learn", setup);
+
+}  // namespace
+}  // namespace vtmotion::cli

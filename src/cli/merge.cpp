@@ -1,0 +1,44 @@
+// vtmotion merge MODELS... -o MODEL: add region models (learned from shards) together.
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "cli/common.hpp"
+#include "vtmotion/learn.hpp"
+
+namespace vtmotion::cli {
+namespace {
+
+int run_merge(const std::vector<std::string>& inputs, const std::string& output) {
+  RegionModel merged = read_region_model(inputs.at(0));
+  for (std::size_t i = 1; i < inputs.size(); ++i) {
+    const RegionModel m = read_region_model(inputs[i]);
+    try {
+      merged.merge(m);
+    } catch (const Error& e) {
+      throw Error(inputs[i] + ": " + e.what());
+    }
+  }
+  sort_model_joints(merged);
+  merged.provenance.date = utc_timestamp();
+  merged.provenance.tool_version = VTMOTION_VERSION;
+  write_region_model(merged, output);
+  std::cout << fmt::format("merged {} models ({} files, {} frames, {} joints) -> {}\n", inputs.size(), merged.provenance.files,
+                           merged.provenance.frames, merged.joints.size(), output);
+  return 0;
+}
+
+void setup(CLI::App& app, Runner& run) {
+  app.description(
+      "Add region models together (counts cell by cell; provenance frames and files add up, inputs are "
+      "concatenated). All models must have the same bin size and the same references per joint.");
+  auto inputs = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>();
+  app.add_option("MODELS", *inputs, "model files (JSON)")->required();
+  app.add_option("-o,--output", *out, "the merged model file to write")->required();
+  run = [=] { return run_merge(*inputs, *out); };
+}
+Register reg("merge", setup);
+
+}  // namespace
+}  // namespace vtmotion::cli

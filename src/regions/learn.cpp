@@ -1,0 +1,421 @@
+// Learning region models from motion files, and checking motions against them.
+#include "vtmotion/learn.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cmath>
+#include <ctime>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+#include <unordered_map>
+
+#include "vtmotion/asf_amc.hpp"
+#include "vtmotion/error.hpp"
+#include "vtmotion/kinematics.hpp"
+
+namespace vtmotion {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string lower_extension(const fs::path& p) {
+  std::string e = p.extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+// The .asf for an .amc: <dir>/<subject>.asf where subject is the stem before the first '_', else
+// `fallback` (an .asf given explicitly), else the folder's only .asf unless the subject is a number.
+fs::path skeleton_for_amc(const fs::path& amc, const fs::path& fallback) {
+  const std::string stem = amc.stem().string();
+  const std::string subject = stem.substr(0, stem.find('_'));
+  const fs::path dir = amc.parent_path();
+  std::error_code ec;
+  for (const char* ext : {".asf", ".ASF"}) {
+    const fs::path p = dir / (subject + ext);
+    if (fs::is_regular_file(p, ec)) return p;
+  }
+  if (!fallback.empty()) return fallback;
+  // A CMU-style subject number whose .asf is missing must not pair with another subject's skeleton.
+  if (!subject.empty() && std::all_of(subject.begin(), subject.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return {};
+  fs::path only;
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir.empty() ? fs::path(".") : dir, ec)) {
+    if (e.is_regular_file(ec) && lower_extension(e.path()) == ".asf") {
+      only = e.path();
+      ++n;
+    }
+  }
+  return n == 1 ? only : fs::path();
+}
+
+struct Collector {
+  std::vector<MotionInput> out;
+  std::set<std::string> seen;
+  fs::path explicit_asf;
+
+  void add_file(const fs::path& p) {
+    const std::string ext = lower_extension(p);
+    if (ext == ".asf") return;  // skeletons are found through their .amc files
+    std::error_code ec;
+    const std::string key = fs::weakly_canonical(fs::absolute(p, ec), ec).string();
+    if (!seen.insert(key.empty() ? p.string() : key).second) return;
+    MotionInput in;
+    in.motion = p;
+    if (ext == ".amc") in.skeleton = skeleton_for_amc(p, explicit_asf);
+    out.push_back(std::move(in));
+  }
+
+  void add_directory(const fs::path& dir) {
+    std::error_code ec;
+    std::vector<fs::path> files;
+    for (auto it = fs::recursive_directory_iterator(dir, fs::directory_options::skip_permission_denied, ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      if (!it->is_regular_file(ec)) continue;
+      const std::string ext = lower_extension(it->path());
+      if (ext == ".bvh" || ext == ".amc") files.push_back(it->path());
+    }
+    if (ec) throw Error("cannot read folder " + dir.string() + ": " + ec.message());
+    std::sort(files.begin(), files.end());
+    const fs::path saved = explicit_asf;
+    explicit_asf.clear();  // in folders only subject .asf files (or a folder's only .asf) pair
+    for (const auto& f : files) add_file(f);
+    explicit_asf = saved;
+  }
+
+  void add_argument(const std::string& arg, bool allow_list) {
+    if (allow_list && !arg.empty() && arg[0] == '@') {
+      const fs::path list = arg.substr(1);
+      const std::string text = [&] {
+        try {
+          return read_text_file(list);
+        } catch (const std::exception& e) {
+          throw Error("cannot read list " + list.string() + ": " + e.what());
+        }
+      }();
+      std::istringstream lines(text);
+      std::string line;
+      while (std::getline(lines, line)) {
+        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+        std::size_t start = 0;
+        while (start < line.size() && std::isspace(static_cast<unsigned char>(line[start]))) ++start;
+        line = line.substr(start);
+        if (line.empty() || line[0] == '#') continue;
+        fs::path p = line;
+        if (p.is_relative()) p = list.parent_path() / p;
+        add_argument(p.string(), false);
+      }
+      return;
+    }
+    const fs::path p = arg;
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) {
+      add_directory(p);
+    } else if (fs::exists(p, ec)) {
+      if (lower_extension(p) == ".asf") explicit_asf = p;
+      add_file(p);
+    } else {
+      throw Error("no such file or folder: " + arg);
+    }
+  }
+};
+
+}  // namespace
+
+std::vector<MotionInput> collect_motion_inputs(const std::vector<std::string>& arguments) {
+  Collector c;
+  // Explicit .asf files first, so that "X.amc Y.asf" pairs like "Y.asf X.amc".
+  for (const auto& a : arguments)
+    if (lower_extension(a) == ".asf") c.add_argument(a, true);
+  for (const auto& a : arguments)
+    if (lower_extension(a) != ".asf") c.add_argument(a, true);
+  std::sort(c.out.begin(), c.out.end(),
+            [](const MotionInput& a, const MotionInput& b) { return a.motion.string() < b.motion.string(); });
+  return std::move(c.out);
+}
+
+std::vector<MotionInput> shard_inputs(const std::vector<MotionInput>& inputs, int index, int count) {
+  if (count < 1 || index < 1 || index > count)
+    throw Error("shard must be K/N with 1 <= K <= N, got " + std::to_string(index) + "/" + std::to_string(count));
+  std::vector<MotionInput> out;
+  for (std::size_t i = 0; i < inputs.size(); ++i)
+    if (static_cast<int>(i % static_cast<std::size_t>(count)) == index - 1) out.push_back(inputs[i]);
+  return out;
+}
+
+std::pair<int, int> parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  auto number = [&](const std::string& s) {
+    if (s.empty() || s.size() > 9 || !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      throw Error("shard must be K/N (for example 2/8), got \"" + text + "\"");
+    return std::stoi(s);
+  };
+  if (slash == std::string::npos) throw Error("shard must be K/N (for example 2/8), got \"" + text + "\"");
+  const int k = number(text.substr(0, slash)), n = number(text.substr(slash + 1));
+  if (n < 1 || k < 1 || k > n) throw Error("shard must be K/N with 1 <= K <= N, got \"" + text + "\"");
+  return {k, n};
+}
+
+MotionFile load_motion_input(const MotionInput& input) {
+  if (lower_extension(input.motion) == ".amc") {
+    if (input.skeleton.empty())
+      throw ParseError({input.motion.string(), 0, 0},
+                       "no skeleton for this AMC file (expected " +
+                           (input.motion.parent_path() / (input.motion.stem().string().substr(0, input.motion.stem().string().find('_')) + ".asf")).string() +
+                           ")");
+    return read_asf_amc(input.skeleton, input.motion);
+  }
+  return read_bvh(input.motion);
+}
+
+std::vector<ModelJoint> model_joints(const Skeleton& skeleton, const HumanoidMapping& mapping, bool all_joints) {
+  const std::vector<std::string> labels = joint_labels(skeleton, &mapping);
+  std::vector<ModelJoint> out;
+  std::vector<char> taken(skeleton.joint_count(), 0);
+  auto push = [&](const ReferenceJoints& r) {
+    if (r.joint < 0 || r.refs[0] < 0 || r.refs[1] < 0 || r.refs[2] < 0) return;
+    if (taken[r.joint]) return;
+    taken[r.joint] = 1;
+    ModelJoint a;
+    a.name = labels[r.joint];
+    for (int k = 0; k < 3; ++k) a.ref_names[k] = labels[r.refs[k]];
+    a.refs = r;
+    out.push_back(std::move(a));
+  };
+  for (const ReferenceJoints& r : all_joints ? analysed_joints(skeleton, mapping) : canonical_reference_joints(skeleton, mapping))
+    push(r);
+  return out;
+}
+
+namespace {
+
+// Per-motion state reused across frames: no allocation per frame.
+struct AngleRunner {
+  std::vector<ReferenceJoints> refs;
+  std::vector<double> zeta, omega;
+  KinematicsWorkspace<double> ws;
+  explicit AngleRunner(const std::vector<ModelJoint>& joints) {
+    for (const auto& a : joints) refs.push_back(a.refs);
+    zeta.resize(refs.size());
+    omega.resize(refs.size());
+  }
+  void frame(const Skeleton& sk, const double* channels) {
+    forward_kinematics_fast(sk, channels, ws);
+    frame_angles(refs, ws.world_position.data(), zeta.data(), omega.data());
+  }
+};
+
+}  // namespace
+
+std::uint64_t add_motion_to_model(RegionModel& model, const MotionFile& motion, const HumanoidMapping& mapping,
+                                  bool all_joints) {
+  const Skeleton& sk = motion.skeleton;
+  const std::vector<ModelJoint> joints = model_joints(sk, mapping, all_joints);
+  if (joints.empty())
+    throw Error("no humanoid joint could be analysed (profile " + (mapping.profile.empty() ? std::string("none") : mapping.profile) +
+                " matched; see vtmotion map)");
+  if (motion.motion.channel_count != sk.channel_count())
+    throw Error("motion has " + std::to_string(motion.motion.channel_count) + " channels, skeleton " +
+                std::to_string(sk.channel_count()));
+  std::vector<std::size_t> index;
+  for (const auto& a : joints) {
+    JointHistogram& h = model.get_or_add(a.name, a.ref_names, a.refs.buildable);
+    index.push_back(static_cast<std::size_t>(&h - model.joints.data()));
+  }
+  std::vector<JointHistogram*> hist;
+  for (std::size_t i : index) hist.push_back(&model.joints[i]);
+  AngleRunner run(joints);
+  for (int f = 0; f < motion.motion.frame_count; ++f) {
+    run.frame(sk, motion.motion.frame(f).data());
+    for (std::size_t k = 0; k < hist.size(); ++k) model.add(*hist[k], run.zeta[k], run.omega[k]);
+  }
+  return static_cast<std::uint64_t>(motion.motion.frame_count);
+}
+
+void sort_model_joints(RegionModel& model) {
+  std::unordered_map<std::string, int> rank;
+  int r = 0;
+  for (const auto& n : paper_joint_order()) rank.emplace(n, r++);
+  for (const auto& n : canonical_joint_names()) rank.emplace(n, r++);
+  const int unknown = r;
+  std::stable_sort(model.joints.begin(), model.joints.end(), [&](const JointHistogram& a, const JointHistogram& b) {
+    const auto ia = rank.find(a.joint), ib = rank.find(b.joint);
+    const int ra = ia == rank.end() ? unknown : ia->second, rb = ib == rank.end() ? unknown : ib->second;
+    return ra != rb ? ra < rb : (ra == unknown && a.joint < b.joint);
+  });
+}
+
+std::string utc_timestamp() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOptions& options) {
+  const RegionModel empty(options.bin_deg);  // validates the bin size before any work
+  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(inputs.size(), 1))));
+  std::vector<RegionModel> models(threads, empty);
+  std::vector<LearnFileReport> reports(inputs.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex report_mutex;
+  std::size_t done = 0;
+  auto work = [&](int t) {
+    RegionModel& model = models[t];
+    for (std::size_t i = next++; i < inputs.size(); i = next++) {
+      LearnFileReport& rep = reports[i];
+      rep.input = inputs[i].motion.string();
+      try {
+        const MotionFile m = load_motion_input(inputs[i]);
+        const HumanoidMapping mapping = map_humanoid(m.skeleton, options.profile);
+        rep.profile = mapping.profile;
+        // Learn into a scratch model first, so a file that fails midway leaves no partial counts
+        // (merge checks every joint before adding anything).
+        RegionModel scratch(options.bin_deg);
+        rep.frames = add_motion_to_model(scratch, m, mapping, options.all_joints);
+        model.merge(scratch);
+        rep.ok = true;
+      } catch (const std::exception& e) {
+        rep.ok = false;
+        rep.error = e.what();
+        rep.frames = 0;
+      }
+      std::lock_guard<std::mutex> lock(report_mutex);
+      rep.done = ++done;
+      rep.total = inputs.size();
+      if (options.on_file) options.on_file(rep);
+    }
+  };
+  if (threads == 1) {
+    work(0);
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(work, t);
+    for (auto& th : pool) th.join();
+  }
+  LearnResult result;
+  result.model = empty;
+  for (const auto& m : models) result.model.merge(m);
+  std::set<std::string> profiles;
+  auto& pv = result.model.provenance;
+  pv = {};
+  for (const auto& rep : reports) {
+    if (rep.ok) {
+      ++result.files_ok;
+      result.frames += rep.frames;
+      pv.inputs.push_back(rep.input);
+      if (!rep.profile.empty()) profiles.insert(rep.profile);
+    } else {
+      ++result.files_failed;
+      result.failures.push_back(rep);
+    }
+  }
+  result.model.profile.clear();
+  for (const auto& p : profiles) result.model.profile += (result.model.profile.empty() ? "" : ",") + p;
+  pv.frames = result.frames;
+  pv.files = result.files_ok;
+  pv.files_failed = result.files_failed;
+  pv.date = utc_timestamp();
+  pv.tool_version = VTMOTION_VERSION;
+  sort_model_joints(result.model);
+  return result;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+const FeasibleRegion* FeasibleRegions::find(const std::string& joint) const {
+  for (std::size_t i = 0; i < joints.size(); ++i)
+    if (joints[i] == joint) return &regions[i];
+  return nullptr;
+}
+
+FeasibleRegions build_feasible_regions(const RegionModel& model, const FeasibleRegionOptions& options) {
+  FeasibleRegions r;
+  for (const auto& h : model.joints) {
+    r.joints.push_back(h.joint);
+    r.regions.emplace_back(h, model, options);
+  }
+  return r;
+}
+
+CheckResult check_motion(const MotionFile& motion, const RegionModel& model, const FeasibleRegions& regions,
+                         const CheckOptions& options) {
+  const Skeleton& sk = motion.skeleton;
+  if (motion.motion.channel_count != sk.channel_count())
+    throw Error("motion has " + std::to_string(motion.motion.channel_count) + " channels, skeleton " +
+                std::to_string(sk.channel_count()));
+  const HumanoidMapping mapping = map_humanoid(sk, options.profile);
+  bool need_all = false;
+  for (const auto& h : model.joints) need_all = need_all || !is_paper_joint(h.joint);
+  const std::vector<ModelJoint> available = model_joints(sk, mapping, need_all);
+  CheckResult result;
+  result.profile = mapping.profile;
+  result.frames = motion.motion.frame_count;
+  std::vector<ModelJoint> matched;
+  std::vector<const FeasibleRegion*> region_of;
+  for (const auto& h : model.joints) {
+    auto it = std::find_if(available.begin(), available.end(), [&](const ModelJoint& a) { return a.name == h.joint; });
+    const FeasibleRegion* region = regions.find(h.joint);
+    if (it == available.end() || it->ref_names != h.refs || !region) {
+      result.not_checked.push_back(h.joint);
+      continue;
+    }
+    matched.push_back(*it);
+    region_of.push_back(region);
+    JointCheck jc;
+    jc.joint = h.joint;
+    jc.rig_joint = sk.joint(it->refs.joint).name;
+    jc.frames = result.frames;
+    result.joints.push_back(std::move(jc));
+  }
+  if (matched.empty())
+    throw Error("no joint of the model can be checked on this skeleton (profile " +
+                (mapping.profile.empty() ? std::string("none") : mapping.profile) + ")");
+  AngleRunner run(matched);
+  std::vector<std::vector<WorstFrame>> outside(matched.size());
+  for (int f = 0; f < motion.motion.frame_count; ++f) {
+    run.frame(sk, motion.motion.frame(f).data());
+    bool any = false;
+    for (std::size_t k = 0; k < matched.size(); ++k) {
+      const double z = run.zeta[k], w = run.omega[k];
+      JointCheck& jc = result.joints[k];
+      const double d = region_of[k]->distance_outside_deg(z, w);
+      if (std::isnan(d)) {
+        ++jc.undefined_frames;
+      } else if (d > 0.0 || !region_of[k]->contains(z, w)) {
+        ++jc.outside_frames;
+        any = true;
+        jc.max_distance_deg = std::max(jc.max_distance_deg, d);
+        outside[k].push_back({f, z, w, d});
+      }
+    }
+    if (any) ++result.frames_outside;
+  }
+  for (std::size_t k = 0; k < matched.size(); ++k) {
+    JointCheck& jc = result.joints[k];
+    jc.outside_share = jc.frames > 0 ? static_cast<double>(jc.outside_frames) / jc.frames : 0.0;
+    auto& o = outside[k];
+    const std::size_t keep = std::min<std::size_t>(o.size(), static_cast<std::size_t>(std::max(0, options.worst)));
+    std::partial_sort(o.begin(), o.begin() + static_cast<std::ptrdiff_t>(keep), o.end(), [](const WorstFrame& a, const WorstFrame& b) {
+      return a.distance_deg != b.distance_deg ? a.distance_deg > b.distance_deg : a.frame < b.frame;
+    });
+    jc.worst.assign(o.begin(), o.begin() + static_cast<std::ptrdiff_t>(keep));
+  }
+  result.whole_body_outside_share = result.frames > 0 ? static_cast<double>(result.frames_outside) / result.frames : 0.0;
+  return result;
+}
+
+CheckResult check_motion(const MotionFile& motion, const RegionModel& model, const CheckOptions& options) {
+  return check_motion(motion, model, build_feasible_regions(model, options.region), options);
+}
+
+}  // namespace vtmotion

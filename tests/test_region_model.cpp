@@ -65,9 +65,14 @@ TEST(RegionModel, BinsClampAndWrap) {
   JointHistogram& h = m.get_or_add("Head", {"Neck", "Spine1", "Spine"}, false);
   EXPECT_TRUE(m.add(h, 91.0, 3.0));
   EXPECT_FALSE(m.add(h, 91.0, std::nan("")));
+  EXPECT_TRUE(m.add(h, 179.5, std::nan("")));  // the pole: column 0 of the last row
+  EXPECT_TRUE(m.add(h, 0.5, std::nan("")));
+  EXPECT_FALSE(m.add(h, 0.5, INFINITY));
+  EXPECT_EQ(h.counts[89 * 180], 1u);
+  EXPECT_EQ(h.counts[0], 1u);
   EXPECT_FALSE(m.add(h, std::nan(""), 3.0));
   EXPECT_EQ(h.counts[45 * 180 + 1], 1u);
-  EXPECT_EQ(h.total(), 1u);
+  EXPECT_EQ(h.total(), 3u);
 }
 
 TEST(RegionModel, BinSizeMustDivide180) {

@@ -37,7 +37,9 @@ class RegionModel {
   int omega_bins() const { return omega_bins_; }
   int zeta_bin(double zeta_deg) const;   // clamps 180 into the last row (and < 0 into row 0); -1 for NaN/inf
   int omega_bin(double omega_deg) const;  // wraps; -1 for NaN/inf
-  // Adds one observation; returns false (adding nothing) when zeta or omega is not finite.
+  // Adds one observation; returns false (adding nothing) when zeta or omega is not finite, except
+  // that a NaN omega (undefined on the axis) with zeta in the first or last row is the pole and is
+  // counted in column 0 of that row (as FeasibleRegion::contains treats it).
   bool add(JointHistogram& h, double zeta_deg, double omega_deg) const;
 
   std::string profile;  // rig profile the joint names came from

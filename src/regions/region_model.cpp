@@ -55,8 +55,15 @@ int RegionModel::omega_bin(double omega_deg) const {
 }
 
 bool RegionModel::add(JointHistogram& h, double zeta_deg, double omega_deg) const {
-  const int z = zeta_bin(zeta_deg), w = omega_bin(omega_deg);
-  if (z < 0 || w < 0) return false;
+  const int z = zeta_bin(zeta_deg);
+  int w = omega_bin(omega_deg);
+  if (z < 0) return false;
+  if (w < 0) {
+    // omega undefined: on the axis (or references collinear). In a pole row the direction is the pole
+    // (within a cell) whatever omega: count it in column 0 of that row. Elsewhere it is unknown.
+    if (std::isinf(omega_deg) || (z != 0 && z != zeta_bins_ - 1)) return false;
+    w = 0;
+  }
   ++h.counts[static_cast<std::size_t>(z) * omega_bins_ + w];
   return true;
 }

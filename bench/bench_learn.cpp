@@ -1,6 +1,7 @@
 // Learning throughput: vtmotion learn (parse, map, FK, angles, histogram) over the shared BVH folders
 // on 2 threads, against Assimp merely loading the same files (a new Assimp::Importer per file, same
-// 2 threads) in the same run. Prints a table; the best of --repeat runs (default 3) counts.
+// 2 threads) in the same run. Prints a table; the best of --repeat runs (default 5) counts;
+// learning and loading alternate within each run.
 //   ./build/bench_learn [--threads 2] [--repeat 3] [FOLDERS...]   (default: the shared BVH folders)
 #include <algorithm>
 #include <atomic>
@@ -54,7 +55,7 @@ int assimp_load_all(const std::vector<vtmotion::MotionInput>& inputs, int thread
 }  // namespace
 
 int main(int argc, char** argv) {
-  int threads = 2, repeat = 3;
+  int threads = 2, repeat = 5;
   std::vector<std::string> folders;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
@@ -74,14 +75,22 @@ int main(int argc, char** argv) {
   double bytes = 0;
   for (const auto& in : inputs) bytes += static_cast<double>(fs::file_size(in.motion));
 
-  double best_learn = 1e300;
+  // Learning and Assimp alternate within each repeat, so a change of machine load hits both alike.
+  double best_learn = 1e300, best_assimp = 1e300;
+  int loaded = 0;
+  long long assimp_frames = 0;
   vtmotion::LearnResult result;
   for (int r = 0; r < repeat; ++r) {
     vtmotion::LearnOptions opt;
     opt.threads = threads;
-    const auto t0 = Clock::now();
+    auto t0 = Clock::now();
     result = vtmotion::learn_regions(inputs, opt);
     best_learn = std::min(best_learn, seconds_since(t0));
+#ifdef VTMOTION_HAVE_ASSIMP
+    t0 = Clock::now();
+    loaded = assimp_load_all(inputs, threads, &assimp_frames);
+    best_assimp = std::min(best_assimp, seconds_since(t0));
+#endif
   }
   const double frames = static_cast<double>(result.frames);
   std::printf("inputs: %zu files, %.1f MB, from", inputs.size(), bytes / 1e6);
@@ -94,19 +103,14 @@ int main(int argc, char** argv) {
   std::printf("  (%llu frames learned, %llu files skipped: not humanoid or failed)\n",
               static_cast<unsigned long long>(result.frames), static_cast<unsigned long long>(result.files_failed));
 #ifdef VTMOTION_HAVE_ASSIMP
-  double best_assimp = 1e300;
-  int loaded = 0;
-  long long assimp_frames = 0;
-  for (int r = 0; r < repeat; ++r) {
-    const auto t0 = Clock::now();
-    loaded = assimp_load_all(inputs, threads, &assimp_frames);
-    best_assimp = std::min(best_assimp, seconds_since(t0));
-  }
   std::printf("%-34s %9d %10.3f %12.0f %9.1f\n", "Assimp ReadFile only (same files)", loaded, best_assimp,
               frames / best_assimp, bytes / 1e6 / best_assimp);
   std::printf("\nratio: learning is %.2fx faster than Assimp merely loading (target >= 3x)\n", best_assimp / best_learn);
   std::printf("(frames/s for both use the frames learned; Assimp read %lld keys of its first channel)\n", assimp_frames);
 #else
+  (void)best_assimp;
+  (void)loaded;
+  (void)assimp_frames;
   std::printf("\nAssimp not found at build time: no comparison\n");
 #endif
   return 0;

@@ -12,6 +12,7 @@
 #include "vtmotion/humanoid.hpp"
 #include "vtmotion/kinematics.hpp"
 #include "vtmotion/learn.hpp"
+#include "vtmotion/vector_torsion.hpp"
 
 using namespace vtmotion;
 namespace fs = std::filesystem;
@@ -156,6 +157,43 @@ TEST(Learn, HistogramMatchesIndependentAngles) {
   ASSERT_GE(model.joints.size(), 18u);
   sort_model_joints(model);
   for (std::size_t k = 0; k < 18; ++k) EXPECT_EQ(model.joints[k].joint, paper_joint_order()[k]);
+}
+
+TEST(Learn, PartialKinematicsEqualsFullKinematics) {
+  // learn runs forward kinematics over the needed joints only; the counts must equal those from full
+  // kinematics (vector_torsion.hpp's motion_angles over world_positions) on every rig.
+  std::vector<fs::path> files = {kExamples / "02_01.bvh"};
+  const fs::path shared = fs::path(VTMOTION_SHARED_DIR) / "data";
+  for (const char* f : {"other-rigs/Malcolm_Gangnam-Style.bvh", "other-rigs/samba_dancing.bvh", "cmu-ccbase/002_01.bvh",
+                        "bandai-namco/dataset-1_walk_normal_001.bvh"})
+    if (fs::exists(shared / f)) files.push_back(shared / f);
+  for (const auto& file : files) {
+    SCOPED_TRACE(file.string());
+    const MotionFile m = read_bvh(file);
+    const HumanoidMapping mapping = map_humanoid(m.skeleton);
+    for (bool all : {false, true}) {
+      RegionModel learned, full;
+      add_motion_to_model(learned, m, mapping, all);
+      const auto joints = model_joints(m.skeleton, mapping, all);
+      std::vector<ReferenceJoints> refs;
+      for (const auto& j : joints) refs.push_back(j.refs);
+      const MotionAngles angles = motion_angles(m.skeleton, m.motion, refs);
+      for (std::size_t k = 0; k < joints.size(); ++k) {
+        JointHistogram& h = full.get_or_add(joints[k].name, joints[k].ref_names, joints[k].refs.buildable);
+        for (int f = 0; f < angles.frames; ++f) full.add(h, angles.zeta(f, static_cast<int>(k)), angles.omega(f, static_cast<int>(k)));
+      }
+      ASSERT_EQ(learned.joints.size(), full.joints.size());
+      if (all) {
+        EXPECT_GT(learned.joints.size(), 18u);
+      } else {
+        EXPECT_GE(learned.joints.size(), 16u);
+      }
+      for (std::size_t k = 0; k < full.joints.size(); ++k) {
+        EXPECT_EQ(learned.joints[k].joint, full.joints[k].joint);
+        EXPECT_TRUE(learned.joints[k].counts == full.joints[k].counts) << full.joints[k].joint;
+      }
+    }
+  }
 }
 
 TEST(Learn, IndependentOfThreadsAndEqualToMergedShards) {

@@ -25,9 +25,14 @@ TEST(ShippedModel, ReadableSmallAndTableI) {
   for (std::size_t k = 0; k < table.size(); ++k) {
     EXPECT_EQ(m.joints[k].joint, table[k].joint);
     EXPECT_EQ(m.joints[k].refs, table[k].refs) << table[k].joint;
-    EXPECT_EQ(m.joints[k].total(), m.provenance.frames) << table[k].joint;  // no undefined angle in CMU data
+    // Undefined angles (omega with collinear references away from the poles) are not counted: only
+    // the toes have any (a straight knee makes LeftUpLeg, LeftLeg, LeftFoot collinear).
+    EXPECT_LE(m.joints[k].total(), m.provenance.frames) << table[k].joint;
+    EXPECT_GT(m.joints[k].total(), m.provenance.frames * 99 / 100) << table[k].joint;
+    if (table[k].joint.find("ToeBase") == std::string::npos) EXPECT_EQ(m.joints[k].total(), m.provenance.frames) << table[k].joint;
   }
   EXPECT_GT(m.provenance.frames, 50000u);
+  EXPECT_EQ(m.provenance.files_failed, 0u);
   EXPECT_EQ(default_model_path(fs::path(VTMOTION_SOURCE_DIR) / "build" / "vtmotion").value_or(""), kShippedModel)
       << "(unless VTMOTION_MODEL is set)";
 }

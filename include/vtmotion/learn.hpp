@@ -55,7 +55,7 @@ std::vector<ModelJoint> model_joints(const Skeleton& skeleton, const HumanoidMap
 
 // Adds every frame of a motion to the model (joints added as needed). Returns the number of frames.
 // Throws Error when the mapping yields no analysed joint (not a humanoid the profiles know) or when a
-// joint's references differ from those already in the model.
+// joint's references differ from those already in the model; the model is then unchanged.
 std::uint64_t add_motion_to_model(RegionModel& model, const MotionFile& motion, const HumanoidMapping& mapping,
                                   bool all_joints = false);
 

@@ -195,19 +195,62 @@ std::vector<ModelJoint> model_joints(const Skeleton& skeleton, const HumanoidMap
 
 namespace {
 
-// Per-motion state reused across frames: no allocation per frame.
+// Per-motion state reused across frames: no allocation per frame. Forward kinematics runs only over
+// the joints the angles need (the analysed joints, their references and their ancestors), and composes
+// rotations only for joints with a needed child: on the CMU rig 23 of 31 joints, on Mixamo 25 of 67.
+// Same arithmetic as forward_kinematics_fast (checked by the tests against it).
 struct AngleRunner {
   std::vector<ReferenceJoints> refs;
   std::vector<double> zeta, omega;
-  KinematicsWorkspace<double> ws;
-  explicit AngleRunner(const std::vector<ModelJoint>& joints) {
-    for (const auto& a : joints) refs.push_back(a.refs);
+  std::vector<int> needed;          // ascending joint indices (parents before children)
+  std::vector<char> needs_rotation;  // per joint
+  std::vector<Eigen::Matrix3d> world_from_joint;
+  std::vector<Eigen::Vector3d> position;
+  AngleRunner(const Skeleton& sk, const std::vector<ModelJoint>& joints) {
+    const int n = sk.joint_count();
+    std::vector<char> need(n, 0);
+    for (const auto& a : joints) {
+      refs.push_back(a.refs);
+      for (int j : {a.refs.joint, a.refs.refs[0], a.refs.refs[1], a.refs.refs[2]})
+        for (int k = j; k >= 0 && !need[k]; k = sk.parent(k)) need[k] = 1;
+    }
+    needs_rotation.assign(n, 0);
+    for (int i = 0; i < n; ++i) {
+      if (!need[i]) continue;
+      needed.push_back(i);
+      if (sk.parent(i) >= 0) needs_rotation[sk.parent(i)] = 1;
+    }
     zeta.resize(refs.size());
     omega.resize(refs.size());
+    world_from_joint.assign(n, Eigen::Matrix3d::Identity());
+    position.assign(n, Eigen::Vector3d::Zero());
   }
   void frame(const Skeleton& sk, const double* channels) {
-    forward_kinematics_fast(sk, channels, ws);
-    frame_angles(refs, ws.world_position.data(), zeta.data(), omega.data());
+    for (int i : needed) {
+      const Joint& j = sk.joint(i);
+      const JointLayout& l = sk.layout(i);
+      Eigen::Vector3d t = j.offset;
+      if (l.has_position())
+        for (int a = 0; a < 3; ++a)
+          if (l.position_channel[a] >= 0) t[a] = channels[l.position_channel[a]];
+      if (j.parent < 0) {
+        position[i] = t;
+      } else {
+        position[i].noalias() = position[j.parent] + world_from_joint[j.parent] * t;
+      }
+      if (!needs_rotation[i]) continue;
+      Eigen::Matrix3d& w = world_from_joint[i];
+      if (j.parent < 0) w.setIdentity();
+      else w = world_from_joint[j.parent];
+      for (int k = 0; k < l.rotation_count; ++k) {
+        const double v = channels[l.rotation_channel[k]];
+        if (v == 0.0) continue;
+        double sn, cs;
+        sincos(v * (M_PI / 180.0), &sn, &cs);
+        right_multiply_axis(w, l.rotation_axis[k], cs, sn);
+      }
+    }
+    frame_angles(refs, position.data(), zeta.data(), omega.data());
   }
 };
 
@@ -223,6 +266,11 @@ std::uint64_t add_motion_to_model(RegionModel& model, const MotionFile& motion, 
   if (motion.motion.channel_count != sk.channel_count())
     throw Error("motion has " + std::to_string(motion.motion.channel_count) + " channels, skeleton " +
                 std::to_string(sk.channel_count()));
+  // Check every joint before changing the model, so a failing motion adds nothing.
+  for (const auto& a : joints)
+    if (const JointHistogram* h = model.find(a.name); h && (h->refs != a.ref_names || h->buildable != a.refs.buildable))
+      throw Error("joint " + a.name + ": references " + a.ref_names[0] + ", " + a.ref_names[1] + ", " + a.ref_names[2] +
+                  " here but " + h->refs[0] + ", " + h->refs[1] + ", " + h->refs[2] + " in the model");
   std::vector<std::size_t> index;
   for (const auto& a : joints) {
     JointHistogram& h = model.get_or_add(a.name, a.ref_names, a.refs.buildable);
@@ -230,7 +278,7 @@ std::uint64_t add_motion_to_model(RegionModel& model, const MotionFile& motion, 
   }
   std::vector<JointHistogram*> hist;
   for (std::size_t i : index) hist.push_back(&model.joints[i]);
-  AngleRunner run(joints);
+  AngleRunner run(sk, joints);
   for (int f = 0; f < motion.motion.frame_count; ++f) {
     run.frame(sk, motion.motion.frame(f).data());
     for (std::size_t k = 0; k < hist.size(); ++k) model.add(*hist[k], run.zeta[k], run.omega[k]);
@@ -278,11 +326,8 @@ LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOpt
         const MotionFile m = load_motion_input(inputs[i]);
         const HumanoidMapping mapping = map_humanoid(m.skeleton, options.profile);
         rep.profile = mapping.profile;
-        // Learn into a scratch model first, so a file that fails midway leaves no partial counts
-        // (merge checks every joint before adding anything).
-        RegionModel scratch(options.bin_deg);
-        rep.frames = add_motion_to_model(scratch, m, mapping, options.all_joints);
-        model.merge(scratch);
+        // add_motion_to_model checks everything before counting, so a failure leaves no partial counts.
+        rep.frames = add_motion_to_model(model, m, mapping, options.all_joints);
         rep.ok = true;
       } catch (const std::exception& e) {
         rep.ok = false;
@@ -380,7 +425,7 @@ CheckResult check_motion(const MotionFile& motion, const RegionModel& model, con
   if (matched.empty())
     throw Error("no joint of the model can be checked on this skeleton (profile " +
                 (mapping.profile.empty() ? std::string("none") : mapping.profile) + ")");
-  AngleRunner run(matched);
+  AngleRunner run(sk, matched);
   std::vector<std::vector<WorstFrame>> outside(matched.size());
   for (int f = 0; f < motion.motion.frame_count; ++f) {
     run.frame(sk, motion.motion.frame(f).data());

@@ -46,8 +46,11 @@ int RegionModel::zeta_bin(double zeta_deg) const {
 
 int RegionModel::omega_bin(double omega_deg) const {
   if (!std::isfinite(omega_deg)) return -1;
-  double w = std::fmod(omega_deg, 360.0);
-  if (w < 0) w += 360.0;
+  double w = omega_deg;
+  if (!(w >= 0.0 && w < 360.0)) {  // frame_angles already gives [0, 360): skip fmod then
+    w = std::fmod(w, 360.0);
+    if (w < 0) w += 360.0;
+  }
   int c = static_cast<int>(std::floor(w / bin_deg_));
   if (c >= omega_bins_) c -= omega_bins_;  // w within rounding of 360
   if (c < 0) c = 0;

@@ -13,6 +13,7 @@
 
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/kinematics.hpp"
+#include "vtmotion/learn.hpp"
 #include "vtmotion/region_penalty.hpp"
 #include "vtmotion/vector_torsion.hpp"
 
@@ -498,4 +499,78 @@ TEST(RegionPenaltyModel, OneFieldPerJointWithCounts) {
   EXPECT_NEAR(f->signed_distance_deg(Eigen::Vector3d(direction_from_vector_torsion(95, 200))),
               region.distance_outside_deg(95, 200), 0.9);
   EXPECT_GT(region.distance_outside_deg(95, 200), 60.0);
+}
+
+TEST(RegionPenalty, GradientCheckerOnALearnedRegion) {
+  // A region learned from real motions (subjects 02 and 49, learn_regions), probed on postures of a
+  // held-out subject (16): frames inside, near and across the border of RightForeArm's region and of
+  // LeftUpLeg's (whose frame, Hips-Spine-Spine1, is nearly collinear: the fade is active there).
+  const auto dir = shared_dir() / "data/cmu-mb";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "shared data not found: " << dir;
+  std::vector<MotionInput> train;
+  for (const char* f : {"02_01.bvh", "02_05.bvh", "02_07.bvh", "49_02.bvh", "49_08.bvh"}) train.push_back({dir / f, ""});
+  LearnOptions lo;
+  lo.threads = 2;
+  const LearnResult learned = learn_regions(train, lo);
+  ASSERT_EQ(learned.files_ok, 5u);
+  const RegionPenaltyModel penalties(learned.model);
+  const MotionFile m = read_bvh(dir / "16_15.bvh");
+  const Skeleton& sk = m.skeleton;
+  KinematicsWorkspace<double> ws;
+  int probed = 0, outside = 0, inside = 0, fading = 0;  // fading: frames whose frame angle is below 2 deg
+  for (const auto& [joint, r1n, r2n, r3n] : std::vector<std::array<const char*, 4>>{
+           {"RightForeArm", "RightArm", "Spine1", "Spine"}, {"LeftUpLeg", "Hips", "Spine", "Spine1"}}) {
+    const auto field = penalties.find(joint);
+    ASSERT_NE(field, nullptr) << joint;
+    std::unique_ptr<ceres::CostFunction> cost(RegionPenaltyCost::Create(field, 1.0));
+    const FeasibleRegion region(*learned.model.find(joint), learned.model);
+    const int v = *sk.find(joint), r1 = *sk.find(r1n), r2 = *sk.find(r2n), r3 = *sk.find(r3n);
+    for (int fr = 1; fr < m.motion.frame_count; fr += 20) {
+      forward_kinematics(sk, m.motion.frame(fr).data(), ws);
+      const Chain c{ws.world_position[r3], ws.world_position[r2], ws.world_position[r1], ws.world_position[v]};
+      Eigen::Vector3d u;
+      double sine;
+      ASSERT_TRUE(bone_direction_in_reference_frame(c.x3, c.x2, c.x1, c.xv, u, sine));
+      const double d = field->signed_distance_deg(u);
+      // The penalty agrees with the region away from its border.
+      double z, w;
+      vector_torsion_deg(c.x3, c.x2, c.x1, c.xv, z, w);
+      if (std::abs(d) > 1.0) EXPECT_EQ(d < 0, region.contains(z, w)) << joint << " frame " << fr;
+      // Swing the bone about r1 (world axis perpendicular to it) until the field changes sign, then probe
+      // just before, at and beyond the border crossing, and the real posture itself.
+      const Eigen::Vector3d bone = c.xv - c.x1;
+      const Eigen::Vector3d axis = bone.cross(Eigen::Vector3d(0.3, 1.0, -0.2)).normalized();
+      auto swung = [&](double deg) {
+        Chain s = c;
+        s.xv = c.x1 + Eigen::AngleAxisd(deg * M_PI / 180.0, axis) * bone;
+        return s;
+      };
+      auto distance = [&](const Chain& s) {
+        Eigen::Vector3d us;
+        double ss;
+        bone_direction_in_reference_frame(s.x3, s.x2, s.x1, s.xv, us, ss);
+        return field->signed_distance_deg(us);
+      };
+      std::vector<double> probes = {0.0};
+      for (double a = 1.0; a <= 150.0; a += 1.0)
+        if ((distance(swung(a)) > 0) != (d > 0)) {
+          for (double delta : {-3.0, -0.4, 0.3, 2.0, 8.0}) probes.push_back(a + delta);
+          break;
+        }
+      for (double a : probes) {
+        const Chain s = swung(a);
+        double res;
+        std::string log;
+        // Floor 1e-6: just past the border the residual and its derivatives are tiny (the hinge starts as
+        // x^3), and Ridders' estimates of derivatives ~1e-4 carry ~1e-8 of absolute noise there.
+        EXPECT_TRUE(probe_cost(cost.get(), s, 1e-5, &res, &log, 1e-6)) << joint << " frame " << fr << " swing " << a << "\n" << log;
+        ++probed;
+        (res > 0 ? outside : inside)++;
+      }
+      fading += std::asin(std::min(1.0, sine)) * 180.0 / M_PI < 2.0;
+    }
+  }
+  EXPECT_GT(probed, 100);
+  EXPECT_GT(inside, 30);
+  EXPECT_GT(outside, 30);
 }

@@ -218,7 +218,9 @@ void RegionDistanceField::build(const RegionDistanceFieldOptions& options) {
       for (int i = 0; i < m_; ++i) {
         const Eigen::Vector3d d = face_direction(face, centre(i - kPad), centre(j - kPad));
         const int s = nearest_around(texel_of(d), d).second;
-        const double dist = angle_deg(d, border_[s]);
+        // Every texel has a seed (the texel graph is connected and the border is not empty); the
+        // brute-force fallback only guards the invariant.
+        const double dist = s >= 0 ? angle_deg(d, border_[s]) : std::abs(reference_signed_distance_deg(d));
         grid_[(static_cast<size_t>(face) * m_ + j) * m_ + i] = mask_contains(d) ? -dist : dist;
       }
 }

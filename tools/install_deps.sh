@@ -1,14 +1,11 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages vtmotion needs (idempotent). With --test, also what the tests use
-# to check our files in real client programs (Assimp, node + npm for three.js, numpy).
+# Installs the Debian 12 packages vtmotion needs to build (idempotent: only what is missing).
+# The client programs the tests use (Assimp, node + npm, three.js) come from tools/install_clients.sh.
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi
 pkgs=(cmake ninja-build g++ pkg-config libeigen3-dev libceres-dev libcli11-dev nlohmann-json3-dev libfmt-dev
       libgtest-dev libgmock-dev libbenchmark-dev libassimp-dev)
-if [ "${1:-}" = "--test" ]; then
-  pkgs+=(assimp-utils nodejs npm python3 python3-numpy clang libclang-rt-dev)
-fi
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${BUILD:-build}
-tools/install_deps.sh --test
+tools/install_deps.sh
 tools/install_clients.sh "$PWD/$BUILD/threejs" >/dev/null
 export VTMOTION_THREE_DIR="$PWD/$BUILD/threejs"
 export VTMOTION_REQUIRE_CLIENTS=1   # a missing client is a failure here, not a skip

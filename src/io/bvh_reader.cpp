@@ -111,6 +111,10 @@ class BvhParser {
       while (!name.empty() && TextCursor::is_space(name.back())) name.remove_suffix(1);
     }
     if (name.empty()) cur_.fail_at(p, "joint without a name");
+    // A brace left in the name ("a{ {", "x { y") would not survive being written and read back.
+    if (const size_t b = name.find_first_of("{}"); b != std::string_view::npos)
+      cur_.fail_at(static_cast<size_t>(name.data() + b - cur_.text().data()),
+                   "joint name '" + std::string(name.substr(0, 40)) + "' contains a brace");
     return std::string(name);
   }
 

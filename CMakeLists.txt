@@ -22,7 +22,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(fmt REQUIRED)
 
-set(VTMOTION_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-maybe-uninitialized)
+# -Wno-restrict: GCC 12 false positive on "literal" + std::string (GCC bug 105329).
+set(VTMOTION_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-maybe-uninitialized -Wno-restrict)
 if(VTMOTION_WERROR)
   list(APPEND VTMOTION_WARNINGS -Werror)
 endif()

@@ -84,6 +84,8 @@ TEST(RegionModel, BinSizeMustDivide180) {
   EXPECT_THROW(RegionModel(-2.0), Error);
   EXPECT_THROW(RegionModel(std::nan("")), Error);
   EXPECT_THROW(RegionModel(1e-6), Error);  // too many rows
+  EXPECT_THROW(RegionModel(0.05), Error);
+  EXPECT_NO_THROW(RegionModel(0.1));
 }
 
 TEST(RegionModel, JsonRoundTrip) {
@@ -200,6 +202,16 @@ TEST(RegionModel, RejectsWrongFiles) {
   expect_error(with("\"LeftForeArm\"", "\"Head\""), "appears twice");
   expect_error(with("[\"Neck\", \"Spine1\", \"Spine\"]", "[\"Neck\"]"), "three reference joint names");
   expect_error(with("\"buildable\": false", "\"buildable\": 0"), "expected true or false");
+  std::string many = "{\"format\": \"vtmotion-regions\", \"version\": 1, \"bin_deg\": 0.5, \"joints\": [";
+  for (int k = 0; k < 300; ++k) many += std::string(k ? "," : "") + "{}";
+  expect_error(many + "]}", "exceed the limit");
+  try {
+    region_model_from_json(with("[17,18,40]", "[17,18,4e99999]"), "x.json");
+    ADD_FAILURE() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_NE(e.message().find("number overflow"), std::string::npos) << e.what();
+    EXPECT_GE(e.where().line, 2);
+  }
   EXPECT_THROW(read_region_model("/nonexistent/model.json"), ParseError);
 }
 
@@ -388,4 +400,38 @@ TEST(FeasibleRegion, EmptyAndMismatched) {
   EXPECT_THROW(FeasibleRegion(h, other), Error);
   EXPECT_THROW(FeasibleRegion(h, m, {1.5, 2.0}), Error);
   EXPECT_THROW(FeasibleRegion(h, m, {0.9, -1.0}), Error);
+}
+
+TEST(RegionModel, MutatedFilesOnlyThrowParseError) {
+  // Byte flips, insertions, deletions and truncations of a valid file: every outcome is a model or a
+  // ParseError with a location inside the text (never another exception, a crash or a hang).
+  const std::string good = region_model_to_json(small_model());
+  std::mt19937 rng(5);
+  const std::string alphabet = "{}[],:\"0123456789-.eE \n\\truefalsn";
+  int errors = 0;
+  for (int iter = 0; iter < 3000; ++iter) {
+    std::string t = good;
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits && !t.empty(); ++e) {
+      const std::size_t at = rng() % t.size();
+      switch (rng() % 4) {
+        case 0: t[at] = alphabet[rng() % alphabet.size()]; break;
+        case 1: t.insert(at, 1, alphabet[rng() % alphabet.size()]); break;
+        case 2: t.erase(at, 1 + rng() % 8); break;
+        default: t.resize(at); break;
+      }
+    }
+    try {
+      const RegionModel m = region_model_from_json(t, "mutated.json");
+      for (const auto& h : m.joints) EXPECT_EQ(h.counts.size(), static_cast<std::size_t>(m.zeta_bins()) * m.omega_bins());
+    } catch (const ParseError& e) {
+      ++errors;
+      EXPECT_GE(e.where().line, 1) << e.what();
+      EXPECT_GE(e.where().column, 1) << e.what();
+      int lines = 1;
+      for (char c : t) lines += c == '\n';
+      EXPECT_LE(e.where().line, lines) << e.what();
+    }
+  }
+  EXPECT_GT(errors, 2000);
 }

@@ -41,7 +41,9 @@ int run_learn(const LearnArgs& a) {
   opt.on_file = [&](const LearnFileReport& r) {
     if (!r.ok) {
       if (terminal) std::cerr << "\r\033[K";
-      std::cerr << "skipped " << r.error << "\n";
+      // Parse errors start with the file's name already; others get it in front.
+      if (r.error.rfind(r.input, 0) == 0) std::cerr << "skipped " << r.error << "\n";
+      else std::cerr << "skipped " << r.input << ": " << r.error << "\n";
     }
     progress.update(static_cast<long long>(r.done));
   };

@@ -262,7 +262,7 @@ std::uint64_t add_motion_to_model(RegionModel& model, const MotionFile& motion, 
   const std::vector<ModelJoint> joints = model_joints(sk, mapping, all_joints);
   if (joints.empty())
     throw Error("no humanoid joint could be analysed (profile " + (mapping.profile.empty() ? std::string("none") : mapping.profile) +
-                " matched; see vtmotion map)");
+                " matched; see vtmotion refs --table canonical)");
   if (motion.motion.channel_count != sk.channel_count())
     throw Error("motion has " + std::to_string(motion.motion.channel_count) + " channels, skeleton " +
                 std::to_string(sk.channel_count()));

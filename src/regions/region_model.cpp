@@ -26,8 +26,8 @@ int bins_for(double bin_deg) {
     throw Error("bin size must be in (0, 90] degrees, got " + std::to_string(bin_deg));
   const double n = 180.0 / bin_deg;
   const double r = std::round(n);
-  if (std::abs(n - r) > 1e-9 * r || r > 18000)
-    throw Error("bin size must divide 180 degrees into at most 18000 rows, got " + std::to_string(bin_deg));
+  if (std::abs(n - r) > 1e-9 * r || r > 1800)
+    throw Error("bin size must divide 180 degrees into at most 1800 rows (>= 0.1 degrees), got " + std::to_string(bin_deg));
   return static_cast<int>(r);
 }
 
@@ -353,6 +353,15 @@ class ModelReader {
       if (auto p = msg.find("syntax error"); p != std::string::npos) msg = msg.substr(p);
       else if (auto q = msg.find("] "); q != std::string::npos) msg = msg.substr(q + 2);
       throw ParseError(location_of(text_, e.byte > 0 ? e.byte - 1 : 0, file_), "invalid JSON: " + msg);
+    } catch (const nlohmann::json::exception& e) {
+      // Out of range numbers ("number overflow parsing '1e999999'") carry no position: find the text.
+      std::string msg = e.what();
+      if (auto q = msg.find("] "); q != std::string::npos) msg = msg.substr(q + 2);
+      SourceLocation where{file_, 0, 0};
+      const auto a = msg.find('\''), b = msg.rfind('\'');
+      if (a != std::string::npos && b > a + 1)
+        if (const auto at = text_.find(msg.substr(a + 1, b - a - 1)); at != std::string::npos) where = location_of(text_, at, file_);
+      throw ParseError(where, "invalid JSON: " + msg);
     }
     if (!doc.is_object()) fail({}, "a region model is a JSON object");
     const auto& fmt_v = member(doc, {"format"}, "format");
@@ -396,6 +405,11 @@ class ModelReader {
     const auto& joints = member(doc, {}, "joints");
     if (!joints.is_array()) fail({"joints"}, "expected an array");
     m.joints.reserve(joints.size());
+    // Memory guard against hostile files: at most 2^26 cells in all (512 MB of counts; the default
+    // grid allows 4142 joints).
+    const std::uint64_t cells = static_cast<std::uint64_t>(m.zeta_bins()) * m.omega_bins();
+    if (joints.size() * cells > (std::uint64_t{1} << 26))
+      fail({"joints"}, std::to_string(joints.size()) + " joints of " + std::to_string(cells) + " cells exceed the limit of 2^26 cells");
     for (std::size_t k = 0; k < joints.size(); ++k) {
       const std::string ks = std::to_string(k);
       const auto& j = joints[k];
@@ -443,7 +457,11 @@ class ModelReader {
 }  // namespace
 
 RegionModel region_model_from_json(const std::string& text, const std::string& file_name) {
-  return ModelReader(text, file_name).read();
+  try {
+    return ModelReader(text, file_name).read();
+  } catch (const nlohmann::json::exception& e) {  // not expected after the checks; never let one escape
+    throw ParseError({file_name, 0, 0}, std::string("invalid region model: ") + e.what());
+  }
 }
 
 RegionModel read_region_model(const std::filesystem::path& path) {

@@ -78,7 +78,9 @@ TEST(RegionPenaltyFrame, DirectionRoundTripAndPoles) {
       double z2, w2;
       vector_torsion_from_direction(u, z2, w2);
       EXPECT_NEAR(z2, zeta, 1e-12);
-      if (zeta > 0.0 && zeta < 180.0) EXPECT_NEAR(w2, omega, 1e-9);
+      if (zeta > 0.0 && zeta < 180.0) {
+        EXPECT_NEAR(w2, omega, 1e-9);
+      }
     }
   // zeta = 180 is the straight chain: the bone along the polar axis e_z (continuing r2 -> r1).
   EXPECT_NEAR((direction_from_vector_torsion(180, 0) - Eigen::Vector3d(0, 0, 1)).norm(), 0.0, 1e-15);
@@ -301,7 +303,9 @@ TEST(RegionPenalty, ZeroInsideGrowingOutside) {
   double prev = 0;
   for (double zeta = 90; zeta >= 0; zeta -= 1) {
     const double p = penalty(f, o, chain(zeta, 180));
-    if (90 - zeta < 28) EXPECT_EQ(p, 0.0) << zeta;
+    if (90 - zeta < 28) {
+      EXPECT_EQ(p, 0.0) << zeta;
+    }
     if (90 - zeta > 33) {
       EXPECT_GT(p, prev) << zeta;
       EXPECT_NEAR(p, (90 - zeta - 30) - 0.5, 1.6) << zeta;
@@ -477,7 +481,9 @@ TEST(RegionDistanceField, SignAgreesWithFeasibleRegionContains) {
     if ((d < 0) != region.contains(z, w)) ++disagreements;
     // Outside, the field is the distance to the region's cells; FeasibleRegion measures to cell centres
     // minus half a cell, which differs from the distance to the cell edges by up to (sqrt(2) - 1) * bin / 2.
-    if (d > 0) EXPECT_NEAR(d, region.distance_outside_deg(z, w), 0.9) << z << " " << w;
+    if (d > 0) {
+      EXPECT_NEAR(d, region.distance_outside_deg(z, w), 0.9) << z << " " << w;
+    }
   }
   EXPECT_GT(checked, 3500);
   EXPECT_GT(inside, 500);
@@ -535,7 +541,9 @@ TEST(RegionPenalty, GradientCheckerOnALearnedRegion) {
       // The penalty agrees with the region away from its border.
       double z, w;
       vector_torsion_deg(c.x3, c.x2, c.x1, c.xv, z, w);
-      if (std::abs(d) > 1.0) EXPECT_EQ(d < 0, region.contains(z, w)) << joint << " frame " << fr;
+      if (std::abs(d) > 1.0) {
+        EXPECT_EQ(d < 0, region.contains(z, w)) << joint << " frame " << fr;
+      }
       // Swing the bone about r1 (world axis perpendicular to it) until the field changes sign, then probe
       // just before, at and beyond the border crossing, and the real posture itself.
       const Eigen::Vector3d bone = c.xv - c.x1;

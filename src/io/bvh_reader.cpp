@@ -11,12 +11,7 @@ namespace vtmotion {
 namespace {
 using detail::TextCursor;
 
-bool iequals(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (size_t i = 0; i < a.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
-  return true;
-}
+using detail::iequals;
 
 // Blanks between the numbers of a MOTION row, and what may end a number.
 inline bool is_row_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }

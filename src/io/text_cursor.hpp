@@ -1,5 +1,6 @@
 #pragma once
 // A cursor over text that knows its line and column, for readers that report file:line:column.
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <string>
@@ -8,6 +9,14 @@
 #include "vtmotion/error.hpp"
 
 namespace vtmotion::detail {
+
+// Case-insensitive ASCII comparison (keywords of the text formats).
+inline bool iequals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
+  return true;
+}
 
 class TextCursor {
  public:

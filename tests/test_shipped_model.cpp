@@ -29,7 +29,9 @@ TEST(ShippedModel, ReadableSmallAndTableI) {
     // the toes have any (a straight knee makes LeftUpLeg, LeftLeg, LeftFoot collinear).
     EXPECT_LE(m.joints[k].total(), m.provenance.frames) << table[k].joint;
     EXPECT_GT(m.joints[k].total(), m.provenance.frames * 99 / 100) << table[k].joint;
-    if (table[k].joint.find("ToeBase") == std::string::npos) EXPECT_EQ(m.joints[k].total(), m.provenance.frames) << table[k].joint;
+    if (table[k].joint.find("ToeBase") == std::string::npos) {
+      EXPECT_EQ(m.joints[k].total(), m.provenance.frames) << table[k].joint;
+    }
   }
   EXPECT_GT(m.provenance.frames, 50000u);
   EXPECT_EQ(m.provenance.files_failed, 0u);

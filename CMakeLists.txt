@@ -30,6 +30,10 @@ endif()
 if(VTMOTION_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen switches to its own offset-storing aligned malloc under ASan (__SANITIZE_ADDRESS__), while
+  # Debian's libceres was built without it: a block allocated in our code and freed inside Ceres is then
+  # a bad free. glibc and ASan both return 16-byte aligned blocks, so Eigen can use plain malloc.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 # Library: everything under src/ except the command-line tool.

@@ -328,6 +328,10 @@ TEST(AsfAmcErrors, NonFiniteNumbers) {
   expect_asf_error(replace(kTinyAsf, "length 1\n", "length 1e999\n"), 29, 13, "out of range");
   expect_asf_error(replace(kTinyAsf, "axis 0 0 90 XYZ", "axis 0 0 9x0 XYZ"), 30, 15, "expected a number");
   expect_asf_error(replace(kTinyAsf, "(-10 170)", "(-10 nan)"), 32, 18, "non-finite");
+  // A doubled sign is bad text, not a negative number.
+  expect_asf_error(replace(kTinyAsf, "length 1\n", "length +-1\n"), 29, 13, "expected a number, found '+-1'");
+  expect_amc_error("1\nroot 0 0 +-2 0 0 0\n", 2, 10, "expected a number");
+  expect_amc_error("+-1\nroot 0 0 0 0 0 0\n", 1, 1, "expected a frame number");
 }
 
 TEST(AsfAmcErrors, DuplicateBoneNames) {

@@ -84,7 +84,7 @@ TEST(BvhFastNumbers, TabsAndBlankRunsSeparateValues) {
 }
 
 TEST(BvhFastNumbers, BadTokensStillFailWithTheirColumn) {
-  for (const char* bad : {"1.2.3", "-", ".", "1x", "--1", "1e", "nan", "inf", "1e999"}) {
+  for (const char* bad : {"1.2.3", "-", ".", "1x", "--1", "1e", "nan", "inf", "1e999", "+-5", "++5", "+", "-+5", "+-1e3"}) {
     const std::string text = bvh_with_rows({"1", "2", bad, "4", "5", "6"}, 6);
     try {
       vtmotion::parse_bvh(text, "bad.bvh");

@@ -44,6 +44,19 @@ RegionModel small_model() {
 
 }  // namespace
 
+TEST(RegionModel, GetOrAddReferencesStayValidAsJointsAreAdded) {
+  // Callers keep the reference while adding more joints (learn, the tests): it must not dangle.
+  RegionModel m(10.0);
+  JointHistogram& first = m.get_or_add("J0", {"A", "B", "C"}, true);
+  const JointHistogram* address = &first;
+  for (int k = 1; k < 200; ++k) m.get_or_add("J" + std::to_string(k), {"A", "B", "C"}, true);
+  EXPECT_EQ(&first, address);
+  EXPECT_EQ(&m.joints.front(), address);
+  EXPECT_TRUE(m.add(first, 45.0, 90.0));
+  EXPECT_EQ(m.find("J0")->total(), 1u);
+  EXPECT_EQ(&m.get_or_add("J0", {"A", "B", "C"}, true), address);
+}
+
 TEST(RegionModel, BinsClampAndWrap) {
   RegionModel m(2.0);
   EXPECT_EQ(m.zeta_bins(), 90);

@@ -2,6 +2,7 @@
 // Learned (zeta, omega) histograms per joint and the feasible regions defined from them.
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -44,7 +45,8 @@ class RegionModel {
 
   std::string profile;  // rig profile the joint names came from
   ModelProvenance provenance;
-  std::vector<JointHistogram> joints;
+  // A deque, so the references get_or_add returns stay valid while more joints are added.
+  std::deque<JointHistogram> joints;
 
   JointHistogram* find(const std::string& joint);
   const JointHistogram* find(const std::string& joint) const;

@@ -36,7 +36,7 @@ struct JointPlan {
 bool parse_frame_number(std::string_view t, long long& out) {
   const char* b = t.data();
   const char* e = b + t.size();
-  if (b != e && *b == '+') ++b;
+  b = detail::skip_leading_plus(b, e);
   if (b == e) return false;
   auto r = std::from_chars(b, e, out);
   return r.ec == std::errc() && r.ptr == e;

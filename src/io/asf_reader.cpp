@@ -149,6 +149,22 @@ class AsfParser {
     }
   }
 
+  // Positions the cursor at the next keyword of a begin/end block (`where`: "inside a bone") and returns
+  // its position, or nullopt after the block's own 'end' line; fails when the block is not closed.
+  std::optional<size_t> next_in_block(const char* where) {
+    if (!next_keyword()) {
+      if (cur_.at_end()) cur_.fail(std::string("unexpected end of file ") + where + ": missing 'end'");
+      cur_.fail(std::string("section keyword ") + where + ": missing 'end'");
+    }
+    const size_t p = cur_.pos();
+    if (iequals(cur_.peek_token(), "end")) {
+      cur_.token();
+      expect_line_end("end");
+      return std::nullopt;
+    }
+    return p;
+  }
+
   // :units pairs may follow on the same line or on the next lines.
   void units() {
     for (;;) {
@@ -250,16 +266,10 @@ class AsfParser {
     bool have_limits = false;
     SourceLocation limits_where;
     for (;;) {
-      if (!next_keyword()) {
-        if (cur_.at_end()) cur_.fail("unexpected end of file inside a bone: missing 'end'");
-        cur_.fail("section keyword inside a bone: missing 'end'");
-      }
-      const size_t p = cur_.pos();
+      const auto at = next_in_block("inside a bone");
+      if (!at) break;
+      const size_t p = *at;
       const auto kw = cur_.token();
-      if (iequals(kw, "end")) {
-        expect_line_end("end");
-        break;
-      }
       if (iequals(kw, "begin")) cur_.fail_at(p, "'begin' inside a bone: missing 'end'");
       if (iequals(kw, "id")) {
         once(have_id, "id", p);
@@ -407,16 +417,10 @@ class AsfParser {
       expect_line_end("begin");
     }
     for (;;) {
-      if (!next_keyword()) {
-        if (cur_.at_end()) cur_.fail("unexpected end of file in :hierarchy: missing 'end'");
-        cur_.fail("section keyword in :hierarchy: missing 'end'");
-      }
-      const size_t p = cur_.pos();
+      const auto at = next_in_block("in :hierarchy");
+      if (!at) return;
+      const size_t p = *at;
       const auto parent = cur_.token();
-      if (iequals(parent, "end")) {
-        expect_line_end("end");
-        return;
-      }
       const SourceLocation parent_where = cur_.location_of(p);
       for (;;) {
         cur_.skip_blanks();

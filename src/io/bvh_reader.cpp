@@ -31,6 +31,7 @@ inline const char* parse_plain_decimal(const char* s, const char* end, double& o
     negative = *p == '-';
     ++p;
   }
+  // (a second sign, as in "+-5", leaves no digits here and goes to the general path, which rejects it)
   uint64_t m = 0;
   const char* digits_begin = p;
   while (p < end && static_cast<unsigned char>(*p - '0') < 10) m = m * 10 + static_cast<unsigned>(*p++ - '0');
@@ -322,8 +323,7 @@ class BvhParser {
         const char* e = parse_plain_decimal(s, end, v);
         if (e == nullptr) {
           // Exponents, long mantissas and bad text: the exact general path.
-          const char* b = s;
-          if (*b == '+') ++b;
+          const char* b = detail::skip_leading_plus(s, end);
           auto res = std::from_chars(b, end, v, std::chars_format::general);
           e = res.ptr;
           if (res.ec != std::errc() || (e < end && !is_row_separator(*e)) || !std::isfinite(v)) {

@@ -77,6 +77,14 @@ class TextCursor {
     while (pos_ < text_.size() && text_[pos_] != '\n' && !is_space(text_[pos_])) ++pos_;
     return text_.substr(b, pos_ - b);
   }
+  // The token() that follows the cursor, without consuming it.
+  std::string_view peek_token() const {
+    size_t b = pos_;
+    while (b < text_.size() && text_[b] != '\n' && is_space(text_[b])) ++b;
+    size_t e = b;
+    while (e < text_.size() && text_[e] != '\n' && !is_space(text_[e])) ++e;
+    return text_.substr(b, e - b);
+  }
   // The rest of the current line, trimmed.
   std::string_view rest_of_line() {
     skip_blanks();
@@ -101,11 +109,17 @@ class TextCursor {
   int line_ = 1;
 };
 
+// Skips one leading '+' unless a sign follows it: std::from_chars takes '-' but not '+', and "+-5"
+// must stay bad text rather than become -5.
+inline const char* skip_leading_plus(const char* b, const char* e) {
+  return (b != e && *b == '+' && (b + 1 == e || (b[1] != '-' && b[1] != '+'))) ? b + 1 : b;
+}
+
 // Parses a whole token as a finite double (accepts a leading '+'). Returns false on bad text.
 inline bool parse_double(std::string_view tok, double& out) {
   const char* b = tok.data();
   const char* e = b + tok.size();
-  if (b != e && *b == '+') ++b;
+  b = skip_leading_plus(b, e);
   if (b == e) return false;
   auto r = std::from_chars(b, e, out, std::chars_format::general);
   return r.ec == std::errc() && r.ptr == e && std::isfinite(out);
@@ -116,7 +130,7 @@ inline std::string bad_number_message(std::string_view tok) {
   double v;
   const char* b = tok.data();
   const char* e = b + tok.size();
-  if (b != e && *b == '+') ++b;
+  b = skip_leading_plus(b, e);
   auto r = std::from_chars(b, e, v, std::chars_format::general);
   if (r.ec == std::errc() && r.ptr == e && !std::isfinite(v)) return "non-finite number '" + std::string(tok) + "'";
   if (r.ec == std::errc::result_out_of_range) return "number '" + std::string(tok) + "' is out of range";

@@ -271,13 +271,8 @@ std::uint64_t add_motion_to_model(RegionModel& model, const MotionFile& motion, 
     if (const JointHistogram* h = model.find(a.name); h && (h->refs != a.ref_names || h->buildable != a.refs.buildable))
       throw Error("joint " + a.name + ": references " + a.ref_names[0] + ", " + a.ref_names[1] + ", " + a.ref_names[2] +
                   " here but " + h->refs[0] + ", " + h->refs[1] + ", " + h->refs[2] + " in the model");
-  std::vector<std::size_t> index;
-  for (const auto& a : joints) {
-    JointHistogram& h = model.get_or_add(a.name, a.ref_names, a.refs.buildable);
-    index.push_back(static_cast<std::size_t>(&h - model.joints.data()));
-  }
   std::vector<JointHistogram*> hist;
-  for (std::size_t i : index) hist.push_back(&model.joints[i]);
+  for (const auto& a : joints) hist.push_back(&model.get_or_add(a.name, a.ref_names, a.refs.buildable));
   AngleRunner run(sk, joints);
   for (int f = 0; f < motion.motion.frame_count; ++f) {
     run.frame(sk, motion.motion.frame(f).data());

@@ -404,7 +404,6 @@ class ModelReader {
     }
     const auto& joints = member(doc, {}, "joints");
     if (!joints.is_array()) fail({"joints"}, "expected an array");
-    m.joints.reserve(joints.size());
     // Memory guard against hostile files: at most 2^26 cells in all (512 MB of counts; the default
     // grid allows 4142 joints).
     const std::uint64_t cells = static_cast<std::uint64_t>(m.zeta_bins()) * m.omega_bins();

@@ -3,6 +3,7 @@
 // Coordinates are written with at most a given number of decimals and no trailing zeros, so
 // pictures stay small; nothing here knows about motions.
 #include <cstdint>
+#include <initializer_list>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -43,6 +44,12 @@ class Writer {
   int decimals = 1;  // for coordinates written by the helpers above
 
  private:
+  struct NumericAttribute {
+    const char* name;
+    double value;
+  };
+  // <tag name="value"... attrs/> with the values written to `decimals`.
+  void numeric_element(std::string_view tag, std::initializer_list<NumericAttribute> numbers, std::string_view attrs);
   std::string out_;
   std::vector<std::string> open_;
 };

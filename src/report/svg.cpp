@@ -106,44 +106,30 @@ void Writer::element(std::string_view tag, std::string_view attrs) {
   out_ += "/>\n";
 }
 
-void Writer::line(double x1, double y1, double x2, double y2, std::string_view attrs) {
-  out_ += "<line x1=\"";
-  append_number(out_, x1, decimals);
-  out_ += "\" y1=\"";
-  append_number(out_, y1, decimals);
-  out_ += "\" x2=\"";
-  append_number(out_, x2, decimals);
-  out_ += "\" y2=\"";
-  append_number(out_, y2, decimals);
-  out_ += '"';
+void Writer::numeric_element(std::string_view tag, std::initializer_list<NumericAttribute> numbers, std::string_view attrs) {
+  out_ += '<';
+  out_ += tag;
+  for (const NumericAttribute& a : numbers) {
+    out_ += ' ';
+    out_ += a.name;
+    out_ += "=\"";
+    append_number(out_, a.value, decimals);
+    out_ += '"';
+  }
   out_ += attrs;
   out_ += "/>\n";
+}
+
+void Writer::line(double x1, double y1, double x2, double y2, std::string_view attrs) {
+  numeric_element("line", {{"x1", x1}, {"y1", y1}, {"x2", x2}, {"y2", y2}}, attrs);
 }
 
 void Writer::circle(double cx, double cy, double r, std::string_view attrs) {
-  out_ += "<circle cx=\"";
-  append_number(out_, cx, decimals);
-  out_ += "\" cy=\"";
-  append_number(out_, cy, decimals);
-  out_ += "\" r=\"";
-  append_number(out_, r, decimals);
-  out_ += '"';
-  out_ += attrs;
-  out_ += "/>\n";
+  numeric_element("circle", {{"cx", cx}, {"cy", cy}, {"r", r}}, attrs);
 }
 
 void Writer::rect(double x, double y, double w, double h, std::string_view attrs) {
-  out_ += "<rect x=\"";
-  append_number(out_, x, decimals);
-  out_ += "\" y=\"";
-  append_number(out_, y, decimals);
-  out_ += "\" width=\"";
-  append_number(out_, w, decimals);
-  out_ += "\" height=\"";
-  append_number(out_, h, decimals);
-  out_ += '"';
-  out_ += attrs;
-  out_ += "/>\n";
+  numeric_element("rect", {{"x", x}, {"y", y}, {"width", w}, {"height", h}}, attrs);
 }
 
 void Writer::path(std::string_view d, std::string_view attrs) {

@@ -393,6 +393,38 @@ TEST(RegionPenalty, GradientCheckerOnSyntheticChains) {
   EXPECT_EQ(probed, 90);
 }
 
+TEST(RegionPenalty, CalibrationRotatesTheDirectionBeforeTheField) {
+  // A model learned with rest calibration is read in the canonical frame: the residual must be the
+  // hinge of the field at R u, u the bone direction in the rig's frame (independent: computed here).
+  auto field = std::make_shared<const RegionDistanceField>(irregular_mask(), kZetaBins, kOmegaBins, kBin);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(25.0 * M_PI / 180.0, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  RegionPenaltyOptions plain;
+  plain.softness_deg = 0.0;  // plain hinge: residual = max(0, distance)
+  RegionPenaltyOptions rotated = plain;
+  rotated.canonical_from_rig_frame = R;
+  int differ = 0, probed = 0;
+  for (double zeta = 5.0; zeta < 180.0; zeta += 20.0)
+    for (double omega = 0.0; omega < 360.0; omega += 30.0) {
+      const Chain c = chain(zeta, omega, 60.0, true);
+      Eigen::Vector3d u;
+      double sine;
+      ASSERT_TRUE(bone_direction_in_reference_frame(c.x3, c.x2, c.x1, c.xv, u, sine));
+      const double expected = std::max(0.0, field->signed_distance_deg(Eigen::Vector3d(R * u)));
+      const double got = region_penalty_residual(*field, rotated, c.x3, c.x2, c.x1, c.xv);
+      EXPECT_NEAR(got, expected, 1e-9) << zeta << " " << omega;
+      if (std::abs(got - region_penalty_residual(*field, plain, c.x3, c.x2, c.x1, c.xv)) > 1.0) ++differ;
+      ++probed;
+    }
+  EXPECT_GT(differ, probed / 10);  // the rotation matters
+  rotated.softness_deg = 1.0;
+  std::unique_ptr<ceres::CostFunction> cost(RegionPenaltyCost::Create(field, 2.0, rotated));
+  for (double zeta : {30.0, 71.0, 120.0})
+    for (double omega : {60.0, 200.0}) {
+      std::string log;
+      EXPECT_TRUE(probe_cost(cost.get(), chain(zeta, omega, 60.0, true), 1e-5, nullptr, &log)) << zeta << " " << omega << "\n" << log;
+    }
+}
+
 namespace {
 
 std::filesystem::path shared_dir() { return VTMOTION_SHARED_DIR; }

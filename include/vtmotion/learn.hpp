@@ -53,7 +53,9 @@ struct ModelJoint {
 };
 std::vector<ModelJoint> model_joints(const Skeleton& skeleton, const HumanoidMapping& mapping, bool all_joints);
 
-// Adds every frame of a motion to the model (joints added as needed). Returns the number of frames.
+// Adds every frame of a motion to the model (joints added as needed), with the angles calibrated when
+// the model's calibration says so (on a rig whose rest pose is not standing, uncalibrated). Returns the
+// number of frames.
 // Throws Error when the mapping yields no analysed joint (not a humanoid the profiles know) or when a
 // joint's references differ from those already in the model; the model is then unchanged.
 std::uint64_t add_motion_to_model(RegionModel& model, const MotionFile& motion, const HumanoidMapping& mapping,
@@ -73,6 +75,9 @@ struct LearnOptions {
   int threads = 0;                     // 0 = all cores (std::thread::hardware_concurrency)
   const RigProfile* profile = nullptr; // force a profile; nullptr = the best built-in per file
   bool all_joints = false;             // see analysed_joints (keep false for models shared across rigs)
+  // Learn calibrated angles (rest_calibration.hpp; the model's calibration is set to
+  // kRestCalibrationName). false: Table I's frames as they are, the paper's raw angles.
+  bool rest_calibration = true;
   // Called after every file, one call at a time (from the worker threads).
   std::function<void(const LearnFileReport&)> on_file;
 };
@@ -136,6 +141,7 @@ struct CheckResult {
   int frames_outside = 0;             // frames with at least one checked joint outside
   double whole_body_outside_share = 0;
   std::vector<std::string> not_checked;  // model joints the motion lacks (or with other references)
+  std::string calibration;  // how the angles were calibrated, for people ("rest pose, 10 of 18 joints")
 };
 
 // Throws Error when no joint of the model can be checked on this skeleton.

@@ -44,6 +44,10 @@ class RegionModel {
   bool add(JointHistogram& h, double zeta_deg, double omega_deg) const;
 
   std::string profile;  // rig profile the joint names came from
+  // How the angles were measured: "" = Table I frames as they are (the paper), or kRestCalibrationName
+  // (rest_calibration.hpp): trunk frames rotated onto the canonical rig's. check and plot --overlay
+  // measure a motion the way its model was learned.
+  std::string calibration;
   ModelProvenance provenance;
   // A deque, so the references get_or_add returns stay valid while more joints are added.
   std::deque<JointHistogram> joints;
@@ -53,7 +57,8 @@ class RegionModel {
   JointHistogram& get_or_add(const std::string& joint, const std::array<std::string, 3>& refs, bool buildable);
   // Adds counts of another model with the same bin size; throws Error otherwise (also when a joint's
   // references differ). Joints new to this model are appended in the other's order; provenance adds up
-  // (inputs concatenated), profiles are joined as a sorted comma-separated set.
+  // (inputs concatenated), profiles are joined as a sorted comma-separated set. Calibrations must agree
+  // unless this model is still empty (no joints, no frames), which takes the other's.
   void merge(const RegionModel& other);
 
  private:

@@ -201,6 +201,9 @@ struct RegionPenaltyOptions {
   // toes' frame is below 1e-4 deg in 4% of the frames. The frame's sensitivity grows as 1 / frame_sine.
   double fade_begin_deg = 0.5;
   double fade_end_deg = 2.0;
+  // For models learned with rest calibration (RegionModel::calibration): the joint's
+  // RestCalibration::canonical_from_rig, applied to the bone direction before the field is read.
+  Eigen::Matrix3d canonical_from_rig_frame = Eigen::Matrix3d::Identity();
 };
 
 // The unweighted residual (degrees): fade(frame angle) * h(signed_distance - margin). 0 where the
@@ -220,6 +223,7 @@ T region_penalty_residual(const RegionDistanceField& field, const RegionPenaltyO
   if (sine0 <= sin_begin) return T(0);
   T fade(1);
   if (sine0 < sin_end) fade = smootherstep((frame_sine - T(sin_begin)) / T(sin_end - sin_begin));
+  if (!options.canonical_from_rig_frame.isIdentity(0.0)) u = options.canonical_from_rig_frame.cast<T>() * u;
   const T x = field.signed_distance_deg(u) - T(options.margin_deg);
   if (!(scalar_part(x) > 0.0)) return T(0);
   const double soft = options.softness_deg;

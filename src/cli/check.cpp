@@ -44,6 +44,7 @@ int run_check(const CheckArgs& a) {
     j["file"] = motion.source;
     j["model"] = model_path;
     j["profile"] = r.profile;
+    j["calibration"] = r.calibration;
     j["frames"] = r.frames;
     auto& joints = j["joints"] = nlohmann::json::array();
     for (const auto& jc : r.joints) {
@@ -66,8 +67,8 @@ int run_check(const CheckArgs& a) {
     j["not_checked"] = r.not_checked;
     std::cout << j.dump(2) << "\n";
   } else {
-    std::cout << fmt::format("{}: {} frames, profile {}, model {}\n\n", motion.source, r.frames,
-                             r.profile.empty() ? "none" : r.profile, model_path);
+    std::cout << fmt::format("{}: {} frames, profile {}, model {}\ncalibration: {}\n\n", motion.source, r.frames,
+                             r.profile.empty() ? "none" : r.profile, model_path, r.calibration);
     std::size_t w = 5, rw = 9;
     for (const auto& jc : r.joints) {
       w = std::max(w, jc.joint.size());

@@ -20,6 +20,7 @@ struct LearnArgs {
   std::string shard;
   std::string profile;
   bool all_joints = false;
+  bool raw = false;
   bool json = false;
 };
 
@@ -35,6 +36,7 @@ int run_learn(const LearnArgs& a) {
   opt.bin_deg = a.bin;
   opt.threads = a.threads;
   opt.all_joints = a.all_joints;
+  opt.rest_calibration = !a.raw;
   opt.profile = resolve_profile(a.profile, profile_storage);
   Progress progress("learn", static_cast<long long>(inputs.size()));
   const bool terminal = stderr_is_terminal();
@@ -83,6 +85,9 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--shard", a->shard, "learn only shard K of N: files i (0-based, sorted by path) with i % N == K-1");
   app.add_option("--profile", a->profile, "rig profile name (cmu-mb, mixamo, ...) or profile JSON file (default: best built-in per file)");
   app.add_flag("--all-joints", a->all_joints, "also learn joints outside the paper's 18 (for models of one rig)");
+  app.add_flag("--raw", a->raw,
+               "learn Table I's angles as they are (the paper's), without the rest-pose calibration that lets "
+               "other rigs be checked against the model");
   app.add_flag("--json", a->json, "print the summary as JSON");
   run = [=] { return run_learn(*a); };
 }

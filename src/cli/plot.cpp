@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/common.hpp"
+#include "vtmotion/rest_calibration.hpp"
 #include "vtmotion/heatmap.hpp"
 #include "vtmotion/humanoid.hpp"
 #include "vtmotion/region_model.hpp"
@@ -67,11 +68,13 @@ struct Overlay {
   std::map<std::string, std::array<std::string, 3>> refs;
 };
 
-Overlay overlay_angles(const std::vector<std::string>& inputs) {
+// Measured the way the model was learned (calibrated when the model is).
+Overlay overlay_angles(const std::vector<std::string>& inputs, const RegionModel& model) {
   const MotionFile m = load_motion(inputs);
   const HumanoidMapping mapping = map_humanoid(m.skeleton);
   const std::vector<std::string> labels = joint_labels(m.skeleton, &mapping);
-  const MotionAngles a = motion_angles(m.skeleton, m.motion, analysed_joints(m.skeleton, mapping));
+  MotionAngles a = motion_angles(m.skeleton, m.motion, analysed_joints(m.skeleton, mapping));
+  if (!model.calibration.empty()) apply_rest_calibration(rest_calibration(m.skeleton, mapping, a.refs, &m.motion), a);
   Overlay o;
   o.label = std::filesystem::path(m.source).filename().string();
   for (size_t k = 0; k < a.refs.size(); ++k) {
@@ -90,7 +93,7 @@ int run_plot(const PlotArgs& a) {
   if (!(a.mass > 0.0 && a.mass <= 1.0)) throw Error("--model-mass must be in (0, 1]");
   const std::vector<const JointHistogram*> order = plot_order(model, a.joints);
   Overlay overlay;
-  if (!a.overlay.empty()) overlay = overlay_angles(a.overlay);
+  if (!a.overlay.empty()) overlay = overlay_angles(a.overlay, model);
 
   const std::filesystem::path dir(a.output);
   std::error_code ec;

@@ -8,6 +8,7 @@
 #include <ctime>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -16,6 +17,7 @@
 #include "vtmotion/asf_amc.hpp"
 #include "vtmotion/error.hpp"
 #include "vtmotion/kinematics.hpp"
+#include "vtmotion/rest_calibration.hpp"
 
 namespace vtmotion {
 
@@ -251,8 +253,22 @@ struct AngleRunner {
       }
     }
     frame_angles(refs, position.data(), zeta.data(), omega.data());
+    if (calibration)
+      for (std::size_t k = 0; k < refs.size(); ++k) calibration->apply(k, zeta[k], omega[k]);
   }
+  // Set (for models learned with rest_calibration) by the caller; entries follow `refs`.
+  const RestCalibration* calibration = nullptr;
 };
+
+// The calibration a model's angles need on this skeleton, or nullopt for a model of raw angles.
+std::optional<RestCalibration> calibration_for(const RegionModel& model, const MotionFile& motion,
+                                               const HumanoidMapping& mapping, const std::vector<ModelJoint>& joints) {
+  if (model.calibration.empty()) return std::nullopt;
+  if (model.calibration != kRestCalibrationName) throw Error("unknown model calibration '" + model.calibration + "'");
+  std::vector<ReferenceJoints> refs;
+  for (const auto& a : joints) refs.push_back(a.refs);
+  return rest_calibration(motion.skeleton, mapping, refs, &motion.motion);
+}
 
 }  // namespace
 
@@ -273,7 +289,9 @@ std::uint64_t add_motion_to_model(RegionModel& model, const MotionFile& motion, 
                   " here but " + h->refs[0] + ", " + h->refs[1] + ", " + h->refs[2] + " in the model");
   std::vector<JointHistogram*> hist;
   for (const auto& a : joints) hist.push_back(&model.get_or_add(a.name, a.ref_names, a.refs.buildable));
+  const std::optional<RestCalibration> calibration = calibration_for(model, motion, mapping, joints);
   AngleRunner run(sk, joints);
+  if (calibration) run.calibration = &*calibration;
   for (int f = 0; f < motion.motion.frame_count; ++f) {
     run.frame(sk, motion.motion.frame(f).data());
     for (std::size_t k = 0; k < hist.size(); ++k) model.add(*hist[k], run.zeta[k], run.omega[k]);
@@ -304,7 +322,8 @@ std::string utc_timestamp() {
 }
 
 LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOptions& options) {
-  const RegionModel empty(options.bin_deg);  // validates the bin size before any work
+  RegionModel empty(options.bin_deg);  // validates the bin size before any work
+  if (options.rest_calibration) empty.calibration = std::string(kRestCalibrationName);
   int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(inputs.size(), 1))));
   std::vector<RegionModel> models(threads, empty);
@@ -420,7 +439,18 @@ CheckResult check_motion(const MotionFile& motion, const RegionModel& model, con
   if (matched.empty())
     throw Error("no joint of the model can be checked on this skeleton (profile " +
                 (mapping.profile.empty() ? std::string("none") : mapping.profile) + ")");
+  const std::optional<RestCalibration> calibration = calibration_for(model, motion, mapping, matched);
+  if (!calibration) {
+    result.calibration = "none (the model holds uncalibrated angles)";
+  } else if (!calibration->standing) {
+    result.calibration = "none: " + calibration->reason;
+  } else {
+    result.calibration = calibration->source + ", " + std::to_string(calibration->calibrated_count()) + " of " +
+                         std::to_string(matched.size()) + " joints" +
+                         (calibration->reason.empty() ? std::string() : " (the rest pose is not standing: " + calibration->reason + ")");
+  }
   AngleRunner run(sk, matched);
+  if (calibration) run.calibration = &*calibration;
   std::vector<std::vector<WorstFrame>> outside(matched.size());
   for (int f = 0; f < motion.motion.frame_count; ++f) {
     run.frame(sk, motion.motion.frame(f).data());

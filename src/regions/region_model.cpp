@@ -10,6 +10,7 @@
 
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/error.hpp"
+#include "vtmotion/rest_calibration.hpp"
 
 namespace vtmotion {
 
@@ -124,6 +125,10 @@ void RegionModel::merge(const RegionModel& other) {
   if (other.zeta_bins_ != zeta_bins_ || other.omega_bins_ != omega_bins_)
     throw Error("cannot merge models with different bin sizes (" + std::to_string(bin_deg_) + " and " +
                 std::to_string(other.bin_deg_) + " degrees)");
+  const bool empty = joints.empty() && provenance.frames == 0;
+  if (!empty && calibration != other.calibration)
+    throw Error("cannot merge a model with calibration '" + calibration + "' and one with '" + other.calibration +
+                "' (angles measured differently)");
   for (const auto& oh : other.joints) {  // check everything first: a failed merge changes nothing
     const JointHistogram* mine = find(oh.joint);
     if (!mine) continue;
@@ -138,6 +143,7 @@ void RegionModel::merge(const RegionModel& other) {
     for (std::size_t i = 0; i < h.counts.size(); ++i) h.counts[i] += oh.counts[i];
   }
   profile = merge_profiles(profile, other.profile);
+  if (empty) calibration = other.calibration;
   provenance.inputs.insert(provenance.inputs.end(), other.provenance.inputs.begin(), other.provenance.inputs.end());
   provenance.frames += other.provenance.frames;
   provenance.files += other.provenance.files;
@@ -164,6 +170,7 @@ std::string region_model_to_json(const RegionModel& m) {
   o += ",\n  \"omega_bins\": " + std::to_string(m.omega_bins());
   o += ",\n  \"counts_layout\": \"sparse [zeta_bin, omega_bin, count]\"";
   o += ",\n  \"profile\": " + quoted(m.profile);
+  if (!m.calibration.empty()) o += ",\n  \"calibration\": " + quoted(m.calibration);
   const auto& p = m.provenance;
   o += ",\n  \"provenance\": {\n    \"tool_version\": " + quoted(p.tool_version);
   o += ",\n    \"date\": " + quoted(p.date);
@@ -387,6 +394,12 @@ class ModelReader {
     if (doc.contains("counts_layout") && string(doc["counts_layout"], {"counts_layout"}).rfind("sparse", 0) != 0)
       fail({"counts_layout"}, "only the sparse layout is supported");
     if (doc.contains("profile")) m.profile = string(doc["profile"], {"profile"});
+    if (doc.contains("calibration")) {
+      m.calibration = string(doc["calibration"], {"calibration"});
+      if (!m.calibration.empty() && m.calibration != kRestCalibrationName)
+        fail({"calibration"}, "unknown calibration '" + m.calibration + "' (this program knows '" +
+                                  std::string(kRestCalibrationName) + "')");
+    }
     if (doc.contains("provenance")) {
       const auto& p = doc["provenance"];
       if (!p.is_object()) fail({"provenance"}, "expected an object");

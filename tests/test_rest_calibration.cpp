@@ -1,0 +1,278 @@
+// Rest-pose calibration: rigs that differ only in where they put the trunk's landmarks must give the
+// same calibrated angles for the same posture, the canonical rig must be left alone, and rigs whose rest
+// pose is not a posture must be recognised.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "vtmotion/bvh.hpp"
+#include "vtmotion/error.hpp"
+#include "vtmotion/learn.hpp"
+#include "vtmotion/region_model.hpp"
+#include "vtmotion/rest_calibration.hpp"
+
+using namespace vtmotion;
+
+namespace {
+
+std::filesystem::path shared_dir() { return VTMOTION_SHARED_DIR; }
+
+struct RigOffsets {
+  Eigen::Vector3d spine{0, 10, 0}, spine1{0, 12, 0}, left_hip{9, -6, 0}, right_hip{-9, -6, 0};
+  Eigen::Vector3d thigh{0, -40, 0};
+};
+
+std::string v3(const Eigen::Vector3d& v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v.x() << " " << v.y() << " " << v.z();
+  return o.str();
+}
+
+// A humanoid with the canonical names; `frames` rows of channel values (rotations in degrees).
+std::string humanoid_bvh(const RigOffsets& o, const std::vector<std::vector<double>>& frames) {
+  const char* rot = "CHANNELS 3 Zrotation Xrotation Yrotation\n";
+  auto leg = [&](const std::string& side, const Eigen::Vector3d& hip) {
+    return "JOINT " + side + "UpLeg\n{\nOFFSET " + v3(hip) + "\n" + rot + "JOINT " + side + "Leg\n{\nOFFSET " + v3(o.thigh) +
+           "\n" + rot + "JOINT " + side + "Foot\n{\nOFFSET 0 -40 0\n" + rot + "JOINT " + side +
+           "ToeBase\n{\nOFFSET 0 -5 12\n" + rot + "End Site\n{\nOFFSET 0 0 5\n}\n}\n}\n}\n}\n";
+  };
+  auto arm = [&](const std::string& side, double s) {
+    return "JOINT " + side + "Arm\n{\nOFFSET " + v3({15 * s, 6, 0}) + "\n" + rot + "JOINT " + side + "ForeArm\n{\nOFFSET " +
+           v3({25 * s, 0, 0}) + "\n" + rot + "JOINT " + side + "Hand\n{\nOFFSET " + v3({22 * s, 0, 0}) + "\n" + rot +
+           "End Site\n{\nOFFSET " + v3({8 * s, 0, 0}) + "\n}\n}\n}\n}\n";
+  };
+  std::string s = "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n";
+  s += "JOINT Spine\n{\nOFFSET " + v3(o.spine) + "\n" + rot + "JOINT Spine1\n{\nOFFSET " + v3(o.spine1) + "\n" + rot;
+  s += "JOINT Neck\n{\nOFFSET 0 8 0\n" + std::string(rot) + "JOINT Head\n{\nOFFSET 0 8 0\n" + rot + "End Site\n{\nOFFSET 0 8 0\n}\n}\n}\n";
+  s += arm("Left", 1) + arm("Right", -1) + "}\n}\n";
+  s += leg("Left", o.left_hip) + leg("Right", o.right_hip) + "}\n";
+  s += "MOTION\nFrames: " + std::to_string(frames.size()) + "\nFrame Time: 0.01\n";
+  for (const auto& f : frames) {
+    std::ostringstream row;
+    row.precision(17);
+    for (double v : f) row << v << " ";
+    s += row.str() + "\n";
+  }
+  return s;
+}
+
+std::vector<std::vector<double>> random_frames(int count, int channels, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> angle(-40.0, 40.0), move(-50.0, 50.0);
+  std::vector<std::vector<double>> frames;
+  for (int f = 0; f < count; ++f) {
+    std::vector<double> row(static_cast<std::size_t>(channels));
+    for (int c = 0; c < channels; ++c) row[c] = c < 3 ? move(rng) : angle(rng);
+    frames.push_back(row);
+  }
+  return frames;
+}
+
+double angle_gap(double a, double b) {
+  const double d = std::fmod(std::abs(a - b), 360.0);
+  return std::min(d, 360.0 - d);
+}
+
+MotionAngles calibrated_angles(const MotionFile& m, RestCalibration* out = nullptr) {
+  const HumanoidMapping mapping = map_humanoid(m.skeleton);
+  MotionAngles a = motion_angles(m.skeleton, m.motion, canonical_reference_joints(m.skeleton, mapping));
+  const RestCalibration c = rest_calibration(m.skeleton, mapping, a.refs, &m.motion);
+  apply_rest_calibration(c, a);
+  if (out) *out = c;
+  return a;
+}
+
+int column_of(const MotionAngles& a, const Skeleton& sk, const std::string& joint) {
+  for (std::size_t k = 0; k < a.refs.size(); ++k)
+    if (sk.joint(a.refs[k].joint).name == joint) return static_cast<int>(k);
+  return -1;
+}
+
+}  // namespace
+
+TEST(RestCalibration, MovedTrunkLandmarksGiveTheSameLegAngles) {
+  // Rig B moves the Spine landmark (forward and down, Spine1 compensating so everything above stays
+  // put) and the hip joints (down): the knees' frames (LeftUpLeg, Hips, Spine) turn by a constant
+  // rotation inside the pelvis while the thighs stay the same bones, and the rest body frame is the same.
+  RigOffsets a_off, b_off;
+  b_off.spine = {0, 8, 3};
+  b_off.spine1 = {0, 14, -3};
+  b_off.left_hip = {8, -8, 0};
+  b_off.right_hip = {-8, -8, 0};
+  const int channels = 6 + 3 * 18;
+  const auto frames = random_frames(40, channels, 7);
+  const MotionFile a = parse_bvh(humanoid_bvh(a_off, frames), "a.bvh");
+  const MotionFile b = parse_bvh(humanoid_bvh(b_off, frames), "b.bvh");
+  ASSERT_EQ(a.skeleton.channel_count(), channels);
+  RestCalibration ca, cb;
+  const MotionAngles ga = calibrated_angles(a, &ca), gb = calibrated_angles(b, &cb);
+  ASSERT_TRUE(ca.standing) << ca.reason;
+  ASSERT_TRUE(cb.standing) << cb.reason;
+  EXPECT_EQ(ca.source, "rest pose");
+  const HumanoidMapping ma = map_humanoid(a.skeleton), mb = map_humanoid(b.skeleton);
+  const MotionAngles raw_a = motion_angles(a.skeleton, a.motion, canonical_reference_joints(a.skeleton, ma));
+  const MotionAngles raw_b = motion_angles(b.skeleton, b.motion, canonical_reference_joints(b.skeleton, mb));
+  for (const char* joint : {"LeftLeg", "RightLeg"}) {
+    const int k = column_of(ga, a.skeleton, joint);
+    ASSERT_GE(k, 0) << joint;
+    ASSERT_EQ(k, column_of(gb, b.skeleton, joint));
+    EXPECT_TRUE(ca.calibrated[k]) << joint;
+    EXPECT_TRUE(cb.calibrated[k]) << joint;
+    double raw_gap = 0;
+    for (int f = 0; f < ga.frames; ++f) {
+      EXPECT_NEAR(ga.zeta(f, k), gb.zeta(f, k), 1e-9) << joint << " frame " << f;
+      EXPECT_LT(angle_gap(ga.omega(f, k), gb.omega(f, k)), 1e-9) << joint << " frame " << f;
+      raw_gap = std::max({raw_gap, std::abs(raw_a.zeta(f, k) - raw_b.zeta(f, k)), angle_gap(raw_a.omega(f, k), raw_b.omega(f, k))});
+    }
+    EXPECT_GT(raw_gap, 5.0) << joint << ": the rigs' raw angles should differ, or the test proves nothing";
+  }
+}
+
+TEST(RestCalibration, HandsAndNearCollinearSpineFramesAreLeftAlone) {
+  const MotionFile a = parse_bvh(humanoid_bvh(RigOffsets{}, random_frames(3, 6 + 3 * 18, 3)), "a.bvh");
+  RestCalibration c;
+  const MotionAngles g = calibrated_angles(a, &c);
+  const HumanoidMapping mapping = map_humanoid(a.skeleton);
+  const MotionAngles raw = motion_angles(a.skeleton, a.motion, canonical_reference_joints(a.skeleton, mapping));
+  for (const char* joint : {"LeftHand", "RightHand", "LeftFoot", "LeftToeBase", "LeftUpLeg", "Neck", "Head", "LeftArm"}) {
+    const int k = column_of(g, a.skeleton, joint);
+    ASSERT_GE(k, 0) << joint;
+    EXPECT_FALSE(c.calibrated[k]) << joint;
+    for (int f = 0; f < g.frames; ++f) {
+      EXPECT_EQ(g.zeta(f, k), raw.zeta(f, k)) << joint;
+      if (!std::isnan(raw.omega(f, k))) EXPECT_EQ(g.omega(f, k), raw.omega(f, k)) << joint;
+    }
+  }
+}
+
+TEST(RestCalibration, CanonicalRigIsTheIdentity) {
+  const auto file = shared_dir() / "data/cmu-mb/02_01.bvh";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << "shared data not found: " << file;
+  const MotionFile m = read_bvh(file);
+  const HumanoidMapping mapping = map_humanoid(m.skeleton);
+  const std::vector<ReferenceJoints> refs = canonical_reference_joints(m.skeleton, mapping);
+  const RestCalibration c = rest_calibration(m.skeleton, mapping, refs, &m.motion);
+  ASSERT_TRUE(c.standing) << c.reason;
+  EXPECT_EQ(c.source, "rest pose");
+  std::vector<std::string> calibrated;
+  for (std::size_t k = 0; k < refs.size(); ++k) {
+    if (!c.calibrated[k]) continue;
+    calibrated.push_back(mapping.canonical_of_joint[refs[k].joint]);
+    const double angle = Eigen::AngleAxisd(c.canonical_from_rig[k]).angle() * 180.0 / M_PI;
+    EXPECT_LT(angle, 1e-3) << calibrated.back();  // the table holds the rest positions to 5 decimals
+  }
+  EXPECT_EQ(calibrated, (std::vector<std::string>{"Spine1", "Spine", "LeftForeArm", "RightForeArm", "LeftLeg", "RightLeg"}));
+}
+
+TEST(RestCalibration, RestPoseThatIsNotAPostureFallsBackToFrameZero) {
+  // Every bone along +X at rest (as Bandai Namco's rig): not standing; frame 0 may be.
+  RigOffsets o;
+  o.spine = {10, 0, 0};
+  o.spine1 = {12, 0, 0};
+  o.left_hip = {6, 0, 0};
+  o.right_hip = {6, 0, 0.5};
+  o.thigh = {40, 0, 0};
+  std::vector<std::vector<double>> still(2, std::vector<double>(6 + 3 * 18, 0.0));
+  const MotionFile m = parse_bvh(humanoid_bvh(o, still), "x.bvh");
+  const HumanoidMapping mapping = map_humanoid(m.skeleton);
+  const RestBodyFrame body = rest_body_frame(m.skeleton.rest_positions(), mapping);
+  EXPECT_FALSE(body.standing);
+  EXPECT_FALSE(body.reason.empty());
+  const auto refs = canonical_reference_joints(m.skeleton, mapping);
+  const RestCalibration c = rest_calibration(m.skeleton, mapping, refs, &m.motion);
+  EXPECT_FALSE(c.standing);  // frame 0 is the rest pose here
+  EXPECT_NE(c.reason.find("so does frame 0"), std::string::npos) << c.reason;
+  EXPECT_EQ(c.calibrated_count(), 0);
+
+  const auto bandai = shared_dir() / "data/bandai-namco/dataset-1_bow_proud_001.bvh";
+  if (!std::filesystem::exists(bandai)) GTEST_SKIP() << "shared data not found: " << bandai;
+  const MotionFile b = read_bvh(bandai);
+  const HumanoidMapping bm = map_humanoid(b.skeleton);
+  const RestCalibration cb = rest_calibration(b.skeleton, bm, canonical_reference_joints(b.skeleton, bm), &b.motion);
+  EXPECT_TRUE(cb.standing) << cb.reason;
+  EXPECT_EQ(cb.source, "frame 0");
+  EXPECT_FALSE(cb.reason.empty());
+  EXPECT_EQ(cb.calibrated_count(), 6);
+}
+
+TEST(RestCalibration, ModelFileKeepsTheCalibrationAndRejectsUnknownOnes) {
+  const auto dir = std::filesystem::temp_directory_path() / "vtmotion_rest_calibration";
+  std::filesystem::create_directories(dir);
+  RegionModel m(10.0);
+  m.calibration = std::string(kRestCalibrationName);
+  m.get_or_add("LeftLeg", {"LeftUpLeg", "Hips", "Spine"}, true).counts[3] = 5;
+  write_region_model(m, dir / "m.json");
+  EXPECT_EQ(read_region_model(dir / "m.json").calibration, kRestCalibrationName);
+  RegionModel raw(10.0);
+  write_region_model(raw, dir / "raw.json");
+  EXPECT_EQ(read_region_model(dir / "raw.json").calibration, "");
+  {
+    std::string text = region_model_to_json(m);
+    const auto at = text.find(std::string(kRestCalibrationName));
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, kRestCalibrationName.size(), "future-2");
+    try {
+      region_model_from_json(text, "future.json");
+      ADD_FAILURE() << "accepted an unknown calibration";
+    } catch (const ParseError& e) {
+      EXPECT_NE(std::string(e.what()).find("unknown calibration 'future-2'"), std::string::npos) << e.what();
+      EXPECT_GT(e.where().line, 1);
+    }
+  }
+  RegionModel other(10.0);
+  other.get_or_add("LeftLeg", {"LeftUpLeg", "Hips", "Spine"}, true).counts[3] = 1;
+  other.provenance.frames = 1;
+  EXPECT_THROW(m.merge(other), Error);  // raw and calibrated angles do not add up
+  RegionModel empty(10.0);
+  empty.merge(m);
+  EXPECT_EQ(empty.calibration, kRestCalibrationName);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RestCalibration, CheckThroughCanonicalNamesOnOtherRigs) {
+  // The same CMU trial on the Daz rig, and a Mixamo dance, against regions learned from CMU subject 02:
+  // with calibration the knees are inside as on the CMU rig; without, the Daz knees are outside always.
+  const auto mb = shared_dir() / "data/cmu-mb";
+  const auto daz = shared_dir() / "data/cmu-daz/02_03.bvh";
+  if (!std::filesystem::exists(daz) || !std::filesystem::exists(mb)) GTEST_SKIP() << "shared data not found: " << daz;
+  std::vector<MotionInput> train;
+  for (const char* f : {"02_01.bvh", "02_02.bvh", "02_03.bvh", "02_04.bvh", "02_05.bvh", "02_06.bvh", "02_07.bvh"})
+    train.push_back({mb / f, ""});
+  LearnOptions lo;
+  lo.threads = 2;
+  const RegionModel calibrated = learn_regions(train, lo).model;
+  lo.rest_calibration = false;
+  const RegionModel raw = learn_regions(train, lo).model;
+  EXPECT_EQ(calibrated.calibration, kRestCalibrationName);
+  EXPECT_EQ(raw.calibration, "");
+  const MotionFile d = read_bvh(daz);
+  const CheckResult with = check_motion(d, calibrated), without = check_motion(d, raw);
+  EXPECT_NE(with.calibration.find("rest pose, 6 of"), std::string::npos) << with.calibration;
+  auto share = [](const CheckResult& r, const std::string& joint) {
+    for (const auto& j : r.joints)
+      if (j.joint == joint) return j.outside_share;
+    return -1.0;
+  };
+  // Measured: knees 100% outside without, 8% and 10% with (7 training files); elbows 90% and 69%
+  // without, 0% with.
+  for (const char* joint : {"LeftLeg", "RightLeg"}) {
+    EXPECT_GT(share(without, joint), 0.9) << joint;
+    EXPECT_LT(share(with, joint), 0.15) << joint;
+  }
+  for (const char* joint : {"LeftForeArm", "RightForeArm"}) {
+    EXPECT_GT(share(without, joint), 0.5) << joint;
+    EXPECT_LT(share(with, joint), 0.05) << joint;
+  }
+  // On the CMU rig itself the calibration is nearly the identity: the same frames are outside.
+  const MotionFile cmu = read_bvh(mb / "02_03.bvh");
+  const CheckResult cal_cmu = check_motion(cmu, calibrated), raw_cmu = check_motion(cmu, raw);
+  ASSERT_EQ(cal_cmu.joints.size(), raw_cmu.joints.size());
+  for (std::size_t k = 0; k < cal_cmu.joints.size(); ++k)
+    EXPECT_NEAR(cal_cmu.joints[k].outside_share, raw_cmu.joints[k].outside_share, 0.01) << cal_cmu.joints[k].joint;
+}

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -132,21 +133,51 @@ TEST(RestCalibration, MovedTrunkLandmarksGiveTheSameLegAngles) {
     }
     EXPECT_GT(raw_gap, 5.0) << joint << ": the rigs' raw angles should differ, or the test proves nothing";
   }
+  // The hip joint seen from the spine axis is a rig constant: after the shift both rigs agree.
+  for (const char* joint : {"LeftUpLeg", "RightUpLeg"}) {
+    const int k = column_of(ga, a.skeleton, joint);
+    ASSERT_GE(k, 0) << joint;
+    for (int f = 0; f < ga.frames; ++f) {
+      EXPECT_NEAR(ga.zeta(f, k), gb.zeta(f, k), 1e-9) << joint << " frame " << f;
+      EXPECT_GT(std::abs(raw_a.zeta(f, k) - raw_b.zeta(f, k)), 5.0) << joint;
+    }
+  }
 }
 
-TEST(RestCalibration, HandsAndNearCollinearSpineFramesAreLeftAlone) {
+TEST(RestCalibration, LimbFramesAreLeftAloneAndNearCollinearSpineFramesShiftZetaOnly) {
   const MotionFile a = parse_bvh(humanoid_bvh(RigOffsets{}, random_frames(3, 6 + 3 * 18, 3)), "a.bvh");
   RestCalibration c;
   const MotionAngles g = calibrated_angles(a, &c);
   const HumanoidMapping mapping = map_humanoid(a.skeleton);
   const MotionAngles raw = motion_angles(a.skeleton, a.motion, canonical_reference_joints(a.skeleton, mapping));
-  for (const char* joint : {"LeftHand", "RightHand", "LeftFoot", "LeftToeBase", "LeftUpLeg", "Neck", "Head", "LeftArm"}) {
+  for (const char* joint : {"LeftHand", "RightHand", "LeftFoot", "RightFoot", "LeftToeBase", "RightToeBase"}) {
     const int k = column_of(g, a.skeleton, joint);
     ASSERT_GE(k, 0) << joint;
     EXPECT_FALSE(c.calibrated[k]) << joint;
+    EXPECT_EQ(c.zeta_shift_deg[k], 0.0) << joint;
     for (int f = 0; f < g.frames; ++f) {
       EXPECT_EQ(g.zeta(f, k), raw.zeta(f, k)) << joint;
-      if (!std::isnan(raw.omega(f, k))) EXPECT_EQ(g.omega(f, k), raw.omega(f, k)) << joint;
+      EXPECT_EQ(g.omega(f, k), raw.omega(f, k)) << joint;
+    }
+  }
+  // This rig's spine is straight at rest: Table I's frames of these joints are collinear there.
+  // Canonical rest zeta, by hand from the table in rest_calibration.cpp: LeftUpLeg is the angle at Hips
+  // between Spine (0.01961, 2.05450, -0.14112) and LeftUpLeg (1.65674, -1.80282, 0.62477); on this rig
+  // between (0, 10, 0) and (9, -6, 0): atan2(9, -6).
+  const Eigen::Vector3d spine(0.01961, 2.05450, -0.14112), hip(1.65674, -1.80282, 0.62477);
+  const double canonical = std::acos(spine.dot(hip) / (spine.norm() * hip.norm())) * 180.0 / M_PI;
+  const double rig = std::atan2(9.0, -6.0) * 180.0 / M_PI;
+  const int up = column_of(g, a.skeleton, "LeftUpLeg");
+  ASSERT_GE(up, 0);
+  EXPECT_NEAR(c.zeta_shift_deg[up], canonical - rig, 1e-9);
+  for (const char* joint : {"LeftUpLeg", "RightUpLeg", "Neck", "Head", "LeftArm", "RightArm"}) {
+    const int k = column_of(g, a.skeleton, joint);
+    ASSERT_GE(k, 0) << joint;
+    EXPECT_FALSE(c.calibrated[k]) << joint;
+    EXPECT_NE(c.zeta_shift_deg[k], 0.0) << joint;
+    for (int f = 0; f < g.frames; ++f) {
+      EXPECT_NEAR(g.zeta(f, k), std::clamp(raw.zeta(f, k) + c.zeta_shift_deg[k], 0.0, 180.0), 1e-12) << joint;
+      EXPECT_EQ(g.omega(f, k), raw.omega(f, k)) << joint;
     }
   }
 }
@@ -168,6 +199,7 @@ TEST(RestCalibration, CanonicalRigIsTheIdentity) {
     EXPECT_LT(angle, 1e-3) << calibrated.back();  // the table holds the rest positions to 5 decimals
   }
   EXPECT_EQ(calibrated, (std::vector<std::string>{"Spine1", "Spine", "LeftForeArm", "RightForeArm", "LeftLeg", "RightLeg"}));
+  for (std::size_t k = 0; k < refs.size(); ++k) EXPECT_LT(std::abs(c.zeta_shift_deg[k]), 1e-3);
 }
 
 TEST(RestCalibration, RestPoseThatIsNotAPostureFallsBackToFrameZero) {
@@ -198,7 +230,7 @@ TEST(RestCalibration, RestPoseThatIsNotAPostureFallsBackToFrameZero) {
   EXPECT_TRUE(cb.standing) << cb.reason;
   EXPECT_EQ(cb.source, "frame 0");
   EXPECT_FALSE(cb.reason.empty());
-  EXPECT_EQ(cb.calibrated_count(), 6);
+  EXPECT_GE(cb.calibrated_count(), 6);
 }
 
 TEST(RestCalibration, ModelFileKeepsTheCalibrationAndRejectsUnknownOnes) {
@@ -253,7 +285,7 @@ TEST(RestCalibration, CheckThroughCanonicalNamesOnOtherRigs) {
   EXPECT_EQ(raw.calibration, "");
   const MotionFile d = read_bvh(daz);
   const CheckResult with = check_motion(d, calibrated), without = check_motion(d, raw);
-  EXPECT_NE(with.calibration.find("rest pose, 6 of"), std::string::npos) << with.calibration;
+  EXPECT_NE(with.calibration.find("rest pose, 12 of 16"), std::string::npos) << with.calibration;
   auto share = [](const CheckResult& r, const std::string& joint) {
     for (const auto& j : r.joints)
       if (j.joint == joint) return j.outside_share;

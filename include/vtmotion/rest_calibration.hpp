@@ -15,10 +15,13 @@
 // (Hips, Spine, Spine1, Neck, Head, LeftUpLeg, RightUpLeg, LeftArm, RightArm), r3 also LeftLeg or
 // RightLeg (the leg only orients the frame's half-plane, and rest poses differ there by abduction, which
 // keeps it), and the frame at least kMinRestFrameDeg from collinear both on the rig and on the canonical
-// rig. Arm-chain frames (LeftHand's: LeftForeArm, LeftArm, Spine1) are left as they are because T- and
-// A-pose rest poses differ there by posture, not by rig; so are the near-collinear spine frames of
-// Neck, Head, LeftArm, RightArm, LeftUpLeg and RightUpLeg (about 2 to 6 degrees from collinear at rest
-// on CMU), where the frame is set by small spine bends rather than by the rig.
+// rig. Arm-chain frames (LeftHand's: LeftForeArm, LeftArm, Spine1) and leg-chain frames (LeftFoot's,
+// LeftToeBase's) are left as they are because T- and A-pose rest poses differ there by posture, not by
+// rig. The near-collinear spine frames of Neck, Head, LeftArm, RightArm, LeftUpLeg and RightUpLeg (2 to 6
+// degrees from collinear at rest on CMU) have no rest frame to rotate: their e_x is set by small spine
+// bends. There only zeta, which the rest pose does fix, is shifted by the rest difference (canonical
+// rest zeta minus the rig's); omega is left. It matters: LeftUpLeg's zeta is a rig constant (the hip
+// joint seen from the spine axis: 135 degrees on CMU, 103 on CC_Base, 68 on Daz, 108 on Mixamo).
 #include <Eigen/Core>
 #include <array>
 #include <optional>
@@ -65,9 +68,11 @@ struct RestCalibration {
   std::string source;     // which: "rest pose" or "frame 0"
   std::string reason;     // why the rest pose (and frame 0) are not standing
   std::vector<Eigen::Matrix3d> canonical_from_rig;
-  std::vector<char> calibrated;
-  int calibrated_count() const;
-  // Rotates one joint's angles (degrees) in place: NaN stays NaN; an undefined omega at a pole is 0.
+  std::vector<char> calibrated;        // rotated by canonical_from_rig
+  std::vector<double> zeta_shift_deg;  // else added to zeta (0 = left alone)
+  int calibrated_count() const;        // rotated or shifted
+  // Rotates (or shifts) one joint's angles (degrees) in place: NaN stays NaN; an undefined omega at a
+  // pole is 0; a shifted zeta is clamped to [0, 180].
   void apply(std::size_t k, double& zeta_deg, double& omega_deg) const;
 };
 // From a standing posture given as the world positions of every joint.

@@ -134,11 +134,17 @@ bool has_trunk_references(const std::array<std::string, 3>& refs) {
 }
 
 int RestCalibration::calibrated_count() const {
-  return static_cast<int>(std::count(calibrated.begin(), calibrated.end(), 1));
+  int n = 0;
+  for (std::size_t k = 0; k < calibrated.size(); ++k) n += calibrated[k] || zeta_shift_deg[k] != 0.0;
+  return n;
 }
 
 void RestCalibration::apply(std::size_t k, double& zeta_deg, double& omega_deg) const {
-  if (k >= calibrated.size() || !calibrated[k] || std::isnan(zeta_deg)) return;
+  if (k >= calibrated.size() || std::isnan(zeta_deg)) return;
+  if (!calibrated[k]) {
+    if (zeta_shift_deg[k] != 0.0) zeta_deg = std::clamp(zeta_deg + zeta_shift_deg[k], 0.0, 180.0);
+    return;
+  }
   double w = omega_deg;
   if (std::isnan(w)) {
     // Undefined omega: at a pole the direction is still known; elsewhere the frame is degenerate.
@@ -153,6 +159,7 @@ RestCalibration posture_calibration(const std::vector<Eigen::Vector3d>& rest, co
   RestCalibration c;
   c.canonical_from_rig.assign(refs.size(), Eigen::Matrix3d::Identity());
   c.calibrated.assign(refs.size(), 0);
+  c.zeta_shift_deg.assign(refs.size(), 0.0);
   const RestBodyFrame body = rest_body_frame(rest, mapping);
   c.standing = body.standing;
   c.reason = body.reason;
@@ -170,9 +177,20 @@ RestCalibration posture_calibration(const std::vector<Eigen::Vector3d>& rest, co
     if (names != row->refs || !has_trunk_references(names)) continue;
     const auto f_rig = reference_frame(rest[r.refs[2]], rest[r.refs[1]], rest[r.refs[0]], kMinRestFrameDeg);
     const auto p3 = canon.position(names[2]), p2 = canon.position(names[1]), p1 = canon.position(names[0]);
-    if (!f_rig || !p3 || !p2 || !p1) continue;
+    const auto pv = canon.position(row->joint);
+    if (!p3 || !p2 || !p1) continue;
     const auto f_canon = reference_frame(*p3, *p2, *p1, kMinRestFrameDeg);
-    if (!f_canon) continue;
+    if (!f_rig || !f_canon) {
+      // No rest frame: shift zeta alone (the angle at r1 between r2 and v needs no frame).
+      if (!pv) continue;
+      auto rest_zeta = [](const Eigen::Vector3d& x2, const Eigen::Vector3d& x1, const Eigen::Vector3d& xv) {
+        const Eigen::Vector3d a = x2 - x1, b = xv - x1;
+        return a.norm() > 0.0 && b.norm() > 0.0 ? std::atan2(a.cross(b).norm(), a.dot(b)) * kDegPerRad : NAN;
+      };
+      const double shift = rest_zeta(*p2, *p1, *pv) - rest_zeta(rest[r.refs[1]], rest[r.refs[0]], rest[r.joint]);
+      if (std::isfinite(shift)) c.zeta_shift_deg[k] = shift;
+      continue;
+    }
     const Eigen::Matrix3d body_from_rig_frame = body.world_from_body.transpose() * *f_rig;
     const Eigen::Matrix3d body_from_canon_frame = canon.body.world_from_body.transpose() * *f_canon;
     c.canonical_from_rig[k] = body_from_canon_frame.transpose() * body_from_rig_frame;

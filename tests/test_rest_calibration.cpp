@@ -7,10 +7,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
 
+#include "vtmotion/asf_amc.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/error.hpp"
 #include "vtmotion/learn.hpp"
@@ -307,4 +309,34 @@ TEST(RestCalibration, CheckThroughCanonicalNamesOnOtherRigs) {
   ASSERT_EQ(cal_cmu.joints.size(), raw_cmu.joints.size());
   for (std::size_t k = 0; k < cal_cmu.joints.size(); ++k)
     EXPECT_NEAR(cal_cmu.joints[k].outside_share, raw_cmu.joints[k].outside_share, 0.01) << cal_cmu.joints[k].joint;
+}
+
+TEST(RestCalibration, AsfAndMotionBuilderConversionsOfOneTrialAgree) {
+  // The MotionBuilder BVH drops the ASF's thorax, so the raw upper-body angles of the same capture
+  // differ by about 25 degrees; calibrated, the mean zeta of every joint on both files should agree.
+  const auto mb = shared_dir() / "data/cmu-mb/02_01.bvh";
+  const auto asf = shared_dir() / "data/cmu-asfamc/02.asf";
+  if (!std::filesystem::exists(mb) || !std::filesystem::exists(asf)) GTEST_SKIP() << "shared data not found: " << mb;
+  const MotionFile a = read_bvh(mb);
+  const MotionFile b = read_asf_amc(asf, shared_dir() / "data/cmu-asfamc/02_01.amc");
+  auto means = [](const MotionFile& m, bool calibrate, int first_frame) {
+    const HumanoidMapping mapping = map_humanoid(m.skeleton);
+    MotionAngles g = motion_angles(m.skeleton, m.motion, canonical_reference_joints(m.skeleton, mapping));
+    if (calibrate) apply_rest_calibration(rest_calibration(m.skeleton, mapping, g.refs, &m.motion), g);
+    std::map<std::string, double> mean;
+    for (std::size_t k = 0; k < g.refs.size(); ++k) {
+      double sum = 0;
+      int n = 0;
+      for (int f = first_frame; f < g.frames; ++f)
+        if (std::isfinite(g.zeta(f, static_cast<int>(k)))) sum += g.zeta(f, static_cast<int>(k)), ++n;
+      mean[mapping.canonical_of_joint[g.refs[k].joint]] = sum / n;
+    }
+    return mean;
+  };
+  // BVH frame 0 is a T-pose; AMC frame k is BVH frame k + 1.
+  const auto raw_a = means(a, false, 1), raw_b = means(b, false, 0), cal_a = means(a, true, 1), cal_b = means(b, true, 0);
+  EXPECT_GT(std::abs(raw_a.at("LeftArm") - raw_b.at("LeftArm")), 20.0);
+  EXPECT_GT(std::abs(raw_a.at("LeftForeArm") - raw_b.at("LeftForeArm")), 20.0);
+  for (const char* joint : {"LeftArm", "RightArm", "LeftForeArm", "RightForeArm", "LeftLeg", "RightLeg", "LeftUpLeg", "Spine"})
+    EXPECT_NEAR(cal_a.at(joint), cal_b.at(joint), 1.0) << joint << " raw " << raw_a.at(joint) << " vs " << raw_b.at(joint);
 }

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "vtmotion/learn.hpp"
+#include "vtmotion/rest_calibration.hpp"
 #include "vtmotion/vector_torsion.hpp"
 
 using namespace vtmotion;
@@ -20,6 +21,7 @@ TEST(ShippedModel, ReadableSmallAndTableI) {
   EXPECT_LT(fs::file_size(kShippedModel), 1u << 20);
   const RegionModel m = read_region_model(kShippedModel);
   EXPECT_EQ(m.bin_deg(), 2.0);
+  EXPECT_EQ(m.calibration, kRestCalibrationName);  // check and plot --overlay then calibrate too
   const auto& table = paper_reference_table();
   ASSERT_EQ(m.joints.size(), table.size());
   for (std::size_t k = 0; k < table.size(); ++k) {
@@ -50,6 +52,7 @@ TEST(ShippedModel, RebuildsFromSharedData) {
   EXPECT_EQ(rebuilt.model.provenance.files, shipped.provenance.files);
   EXPECT_EQ(rebuilt.model.provenance.files_failed, shipped.provenance.files_failed);
   EXPECT_EQ(rebuilt.model.profile, shipped.profile);
+  EXPECT_EQ(rebuilt.model.calibration, shipped.calibration);
   ASSERT_EQ(rebuilt.model.joints.size(), shipped.joints.size());
   for (std::size_t k = 0; k < shipped.joints.size(); ++k) {
     EXPECT_EQ(rebuilt.model.joints[k].joint, shipped.joints[k].joint);

@@ -1,10 +1,11 @@
-// vtmotion angles FILE [-o OUT.csv] [--frames A:B] [--profile P] [--table T] [--canonical]:
+// vtmotion angles FILE [-o OUT.csv] [--frames A:B] [--profile P] [--table T] [--canonical] [--calibrated]:
 // per-frame vector angle zeta and torsion angle omega of every analysed joint, as CSV.
 #include <filesystem>
 #include <optional>
 
 #include "cli/common.hpp"
 #include "vtmotion/error.hpp"
+#include "vtmotion/rest_calibration.hpp"
 #include "vtmotion/vector_torsion.hpp"
 
 namespace vtmotion::cli {
@@ -14,6 +15,7 @@ struct Options {
   std::vector<std::string> inputs;
   std::string output, frames, profile, table = "rule";
   bool canonical = false;
+  bool calibrated = false;
 };
 
 int run_angles(const Options& o) {
@@ -41,7 +43,12 @@ int run_angles(const Options& o) {
   }
   FrameRange range;
   if (!o.frames.empty()) range = parse_frame_range(o.frames.c_str(), true);
-  const MotionAngles a = motion_angles(sk, m.motion, refs, range, 2);
+  MotionAngles a = motion_angles(sk, m.motion, refs, range, 2);
+  if (o.calibrated) {
+    const RestCalibration c = rest_calibration(sk, mapping, refs, &m.motion);
+    if (!c.standing) throw Error("--calibrated: " + c.reason);
+    apply_rest_calibration(c, a);
+  }
   const std::vector<std::string> labels = o.canonical ? joint_labels(sk, &mapping) : std::vector<std::string>{};
   std::string csv = "frame,joint,zeta,omega\n";
   csv.reserve(csv.size() + static_cast<size_t>(a.frames) * refs.size() * 40);
@@ -78,6 +85,9 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--table", o->table, "reference table: rule (default), canonical or analysed (see `vtmotion refs --help`)")
       ->check(CLI::IsMember({"rule", "canonical", "analysed"}));
   app.add_flag("--canonical", o->canonical, "name joints by their canonical humanoid names where mapped");
+  app.add_flag("--calibrated", o->calibrated,
+               "the angles as models learned with rest calibration see them (trunk frames mapped onto the canonical "
+               "CMU rig; see README \"Checking other rigs\"), not the paper's raw angles");
   run = [=] { return run_angles(*o); };
 }
 Register reg("angles", setup);

@@ -175,6 +175,8 @@ TEST(CheckCli, JsonExitCodesAndDefaultModel) {
   ASSERT_EQ(run_cli("check " + ex + " --model " + model + " --mass 1 --smoothing 0 --fail-outside --json", &out), 0);
   nlohmann::json j = nlohmann::json::parse(out);
   EXPECT_EQ(j["whole_body_outside_share"], 0.0);
+  // 02_01's CMU rig is the canonical rig: its 12 calibrated frames are rotated by (nearly) the identity.
+  EXPECT_EQ(j["calibration"], "rest pose, 12 of 18 joints");
   ASSERT_EQ(j["joints"].size(), 18u);
   EXPECT_EQ(j["joints"][0]["joint"], "Head");
   EXPECT_EQ(j["joints"][0]["frames"], 344);

@@ -156,7 +156,7 @@ TEST(RestCalibration, LimbFramesAreLeftAloneAndNearCollinearSpineFramesShiftZeta
     const int k = column_of(g, a.skeleton, joint);
     ASSERT_GE(k, 0) << joint;
     EXPECT_FALSE(c.calibrated[k]) << joint;
-    EXPECT_EQ(c.zeta_shift_deg[k], 0.0) << joint;
+    EXPECT_FALSE(c.shifted[k]) << joint;
     for (int f = 0; f < g.frames; ++f) {
       EXPECT_EQ(g.zeta(f, k), raw.zeta(f, k)) << joint;
       EXPECT_EQ(g.omega(f, k), raw.omega(f, k)) << joint;
@@ -176,6 +176,7 @@ TEST(RestCalibration, LimbFramesAreLeftAloneAndNearCollinearSpineFramesShiftZeta
     const int k = column_of(g, a.skeleton, joint);
     ASSERT_GE(k, 0) << joint;
     EXPECT_FALSE(c.calibrated[k]) << joint;
+    EXPECT_TRUE(c.shifted[k]) << joint;
     EXPECT_NE(c.zeta_shift_deg[k], 0.0) << joint;
     for (int f = 0; f < g.frames; ++f) {
       EXPECT_NEAR(g.zeta(f, k), std::clamp(raw.zeta(f, k) + c.zeta_shift_deg[k], 0.0, 180.0), 1e-12) << joint;
@@ -202,6 +203,7 @@ TEST(RestCalibration, CanonicalRigIsTheIdentity) {
   }
   EXPECT_EQ(calibrated, (std::vector<std::string>{"Spine1", "Spine", "LeftForeArm", "RightForeArm", "LeftLeg", "RightLeg"}));
   for (std::size_t k = 0; k < refs.size(); ++k) EXPECT_LT(std::abs(c.zeta_shift_deg[k]), 1e-3);
+  EXPECT_EQ(c.calibrated_count(), 12);  // and UpLegs, Arms, Neck, Head shifted by (about) 0
 }
 
 TEST(RestCalibration, RestPoseThatIsNotAPostureFallsBackToFrameZero) {

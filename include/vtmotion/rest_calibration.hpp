@@ -69,7 +69,8 @@ struct RestCalibration {
   std::string reason;     // why the rest pose (and frame 0) are not standing
   std::vector<Eigen::Matrix3d> canonical_from_rig;
   std::vector<char> calibrated;        // rotated by canonical_from_rig
-  std::vector<double> zeta_shift_deg;  // else added to zeta (0 = left alone)
+  std::vector<char> shifted;           // else zeta_shift_deg is added to zeta
+  std::vector<double> zeta_shift_deg;
   int calibrated_count() const;        // rotated or shifted
   // Rotates (or shifts) one joint's angles (degrees) in place: NaN stays NaN; an undefined omega at a
   // pole is 0; a shifted zeta is clamped to [0, 180].

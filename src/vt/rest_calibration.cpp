@@ -135,14 +135,14 @@ bool has_trunk_references(const std::array<std::string, 3>& refs) {
 
 int RestCalibration::calibrated_count() const {
   int n = 0;
-  for (std::size_t k = 0; k < calibrated.size(); ++k) n += calibrated[k] || zeta_shift_deg[k] != 0.0;
+  for (std::size_t k = 0; k < calibrated.size(); ++k) n += calibrated[k] || shifted[k];
   return n;
 }
 
 void RestCalibration::apply(std::size_t k, double& zeta_deg, double& omega_deg) const {
   if (k >= calibrated.size() || std::isnan(zeta_deg)) return;
   if (!calibrated[k]) {
-    if (zeta_shift_deg[k] != 0.0) zeta_deg = std::clamp(zeta_deg + zeta_shift_deg[k], 0.0, 180.0);
+    if (shifted[k]) zeta_deg = std::clamp(zeta_deg + zeta_shift_deg[k], 0.0, 180.0);
     return;
   }
   double w = omega_deg;
@@ -160,6 +160,7 @@ RestCalibration posture_calibration(const std::vector<Eigen::Vector3d>& rest, co
   c.canonical_from_rig.assign(refs.size(), Eigen::Matrix3d::Identity());
   c.calibrated.assign(refs.size(), 0);
   c.zeta_shift_deg.assign(refs.size(), 0.0);
+  c.shifted.assign(refs.size(), 0);
   const RestBodyFrame body = rest_body_frame(rest, mapping);
   c.standing = body.standing;
   c.reason = body.reason;
@@ -188,7 +189,10 @@ RestCalibration posture_calibration(const std::vector<Eigen::Vector3d>& rest, co
         return a.norm() > 0.0 && b.norm() > 0.0 ? std::atan2(a.cross(b).norm(), a.dot(b)) * kDegPerRad : NAN;
       };
       const double shift = rest_zeta(*p2, *p1, *pv) - rest_zeta(rest[r.refs[1]], rest[r.refs[0]], rest[r.joint]);
-      if (std::isfinite(shift)) c.zeta_shift_deg[k] = shift;
+      if (std::isfinite(shift)) {
+        c.zeta_shift_deg[k] = shift;
+        c.shifted[k] = 1;
+      }
       continue;
     }
     const Eigen::Matrix3d body_from_rig_frame = body.world_from_body.transpose() * *f_rig;

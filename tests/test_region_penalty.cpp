@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -423,6 +424,36 @@ TEST(RegionPenalty, CalibrationRotatesTheDirectionBeforeTheField) {
       std::string log;
       EXPECT_TRUE(probe_cost(cost.get(), chain(zeta, omega, 60.0, true), 1e-5, nullptr, &log)) << zeta << " " << omega << "\n" << log;
     }
+}
+
+TEST(RegionPenalty, ZetaShiftMovesTheDirectionAlongItsMeridian) {
+  auto field = std::make_shared<const RegionDistanceField>(irregular_mask(), kZetaBins, kOmegaBins, kBin);
+  RegionPenaltyOptions plain;
+  plain.softness_deg = 0.0;
+  for (double shift : {-17.0, 23.5}) {
+    RegionPenaltyOptions shifted = plain;
+    shifted.zeta_shift_deg = shift;
+    int differ = 0, probed = 0;
+    for (double zeta = 5.0; zeta < 180.0; zeta += 20.0)
+      for (double omega = 10.0; omega < 360.0; omega += 40.0) {
+        const Chain c = chain(zeta, omega, 60.0, true);
+        // Expected, from the angles (independent of the direction arithmetic in the residual).
+        const double z = std::clamp(zeta + shift, 0.0, 180.0);
+        const double expected = std::max(0.0, field->signed_distance_deg(direction_from_vector_torsion(z, omega)));
+        const double got = region_penalty_residual(*field, shifted, c.x3, c.x2, c.x1, c.xv);
+        EXPECT_NEAR(got, expected, 1e-6) << zeta << " " << omega << " " << shift;
+        if (std::abs(got - region_penalty_residual(*field, plain, c.x3, c.x2, c.x1, c.xv)) > 1.0) ++differ;
+        ++probed;
+      }
+    EXPECT_GT(differ, probed / 10);
+    shifted.softness_deg = 1.0;
+    std::unique_ptr<ceres::CostFunction> cost(RegionPenaltyCost::Create(field, 2.0, shifted));
+    for (double zeta : {30.0, 71.0, 120.0})
+      for (double omega : {60.0, 200.0}) {
+        std::string log;
+        EXPECT_TRUE(probe_cost(cost.get(), chain(zeta, omega, 60.0, true), 1e-5, nullptr, &log)) << zeta << " " << omega << "\n" << log;
+      }
+  }
 }
 
 namespace {

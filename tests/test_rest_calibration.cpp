@@ -14,9 +14,11 @@
 
 #include "vtmotion/asf_amc.hpp"
 #include "vtmotion/bvh.hpp"
+#include "vtmotion/kinematics.hpp"
 #include "vtmotion/error.hpp"
 #include "vtmotion/learn.hpp"
 #include "vtmotion/region_model.hpp"
+#include "vtmotion/region_penalty.hpp"
 #include "vtmotion/rest_calibration.hpp"
 
 using namespace vtmotion;
@@ -341,4 +343,47 @@ TEST(RestCalibration, AsfAndMotionBuilderConversionsOfOneTrialAgree) {
   EXPECT_GT(std::abs(raw_a.at("LeftForeArm") - raw_b.at("LeftForeArm")), 20.0);
   for (const char* joint : {"LeftArm", "RightArm", "LeftForeArm", "RightForeArm", "LeftLeg", "RightLeg", "LeftUpLeg", "Spine"})
     EXPECT_NEAR(cal_a.at(joint), cal_b.at(joint), 1.0) << joint << " raw " << raw_a.at(joint) << " vs " << raw_b.at(joint);
+}
+
+TEST(RestCalibration, PenaltyOnBothRigsAgrees) {
+  // The solver's penalty with calibrated_penalty_options sees the same posture on rigs A and B (the
+  // moved-landmark pair above) as the same, joint by joint, for the rotated and the shifted joints.
+  RigOffsets a_off, b_off;
+  b_off.spine = {0, 8, 3};
+  b_off.spine1 = {0, 14, -3};
+  b_off.left_hip = {8, -8, 0};
+  b_off.right_hip = {-8, -8, 0};
+  const auto frames = random_frames(30, 6 + 3 * 18, 11);
+  const MotionFile a = parse_bvh(humanoid_bvh(a_off, frames), "a.bvh");
+  const MotionFile b = parse_bvh(humanoid_bvh(b_off, frames), "b.bvh");
+  // A region: a cap of 40 degrees around the direction (zeta 90, omega 90).
+  const int zb = 90, wb = 180;
+  std::vector<std::uint8_t> mask(static_cast<std::size_t>(zb) * wb, 0);
+  for (int z = 0; z < zb; ++z)
+    for (int w = 0; w < wb; ++w)
+      mask[static_cast<std::size_t>(z) * wb + w] = angular_distance_deg(2.0 * z + 1.0, 2.0 * w + 1.0, 90.0, 90.0) < 40.0;
+  const RegionDistanceField field(mask, zb, wb, 2.0);
+  const HumanoidMapping ma = map_humanoid(a.skeleton), mb = map_humanoid(b.skeleton);
+  const auto refs = canonical_reference_joints(a.skeleton, ma);
+  ASSERT_EQ(refs.size(), canonical_reference_joints(b.skeleton, mb).size());
+  const RestCalibration ca = rest_calibration(a.skeleton, ma, refs, &a.motion);
+  const RestCalibration cb = rest_calibration(b.skeleton, mb, canonical_reference_joints(b.skeleton, mb), &b.motion);
+  const auto pa = world_positions(a.skeleton, a.motion), pb = world_positions(b.skeleton, b.motion);
+  const int n = a.skeleton.joint_count();
+  int nonzero = 0;
+  for (const char* joint : {"LeftLeg", "RightLeg"}) {
+    std::size_t k = 0;
+    while (k < refs.size() && a.skeleton.joint(refs[k].joint).name != joint) ++k;
+    ASSERT_LT(k, refs.size());
+    const RegionPenaltyOptions oa = calibrated_penalty_options(ca, k), ob = calibrated_penalty_options(cb, k);
+    const auto& r = refs[k];
+    for (int f = 0; f < a.motion.frame_count; ++f) {
+      auto at = [&](const std::vector<Eigen::Vector3d>& p, int j) { return p[static_cast<std::size_t>(f) * n + j]; };
+      const double ra = region_penalty_residual(field, oa, at(pa, r.refs[2]), at(pa, r.refs[1]), at(pa, r.refs[0]), at(pa, r.joint));
+      const double rb = region_penalty_residual(field, ob, at(pb, r.refs[2]), at(pb, r.refs[1]), at(pb, r.refs[0]), at(pb, r.joint));
+      EXPECT_NEAR(ra, rb, 1e-6) << joint << " frame " << f;
+      nonzero += ra > 1.0;
+    }
+  }
+  EXPECT_GT(nonzero, 5);  // some postures are outside the cap, so the comparison has teeth
 }

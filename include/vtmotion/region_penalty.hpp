@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "vtmotion/region_model.hpp"
+#include "vtmotion/rest_calibration.hpp"
 
 namespace vtmotion {
 
@@ -201,9 +202,12 @@ struct RegionPenaltyOptions {
   // toes' frame is below 1e-4 deg in 4% of the frames. The frame's sensitivity grows as 1 / frame_sine.
   double fade_begin_deg = 0.5;
   double fade_end_deg = 2.0;
-  // For models learned with rest calibration (RegionModel::calibration): the joint's
-  // RestCalibration::canonical_from_rig, applied to the bone direction before the field is read.
+  // For models learned with rest calibration (RegionModel::calibration), the joint's RestCalibration:
+  // canonical_from_rig[k] rotates the bone direction before the field is read (calibrated[k]), or
+  // zeta_shift_deg[k] moves it along its meridian, zeta -> clamp(zeta + shift, 0, 180), omega kept
+  // (shifted[k]; smooth except where the clamp acts and within 1e-9 rad of the poles, where it is skipped).
   Eigen::Matrix3d canonical_from_rig_frame = Eigen::Matrix3d::Identity();
+  double zeta_shift_deg = 0.0;
 };
 
 // The unweighted residual (degrees): fade(frame angle) * h(signed_distance - margin). 0 where the
@@ -224,6 +228,22 @@ T region_penalty_residual(const RegionDistanceField& field, const RegionPenaltyO
   T fade(1);
   if (sine0 < sin_end) fade = smootherstep((frame_sine - T(sin_begin)) / T(sin_end - sin_begin));
   if (!options.canonical_from_rig_frame.isIdentity(0.0)) u = options.canonical_from_rig_frame.cast<T>() * u;
+  if (options.zeta_shift_deg != 0.0) {
+    using std::atan2;
+    using std::cos;
+    using std::sin;
+    using std::sqrt;
+    const T r_sq = u.x() * u.x() + u.y() * u.y();
+    const T norm = u.norm();
+    if (scalar_part(r_sq) > 1e-18 * scalar_part(norm) * scalar_part(norm)) {
+      const T r = sqrt(r_sq);
+      T zeta = atan2(r, -u.z()) + T(options.zeta_shift_deg * M_PI / 180.0);
+      if (scalar_part(zeta) < 0.0) zeta = T(0.0);
+      if (scalar_part(zeta) > M_PI) zeta = T(M_PI);
+      const T s = sin(zeta) * norm / r;
+      u = Eigen::Matrix<T, 3, 1>(u.x() * s, u.y() * s, -cos(zeta) * norm);
+    }
+  }
   const T x = field.signed_distance_deg(u) - T(options.margin_deg);
   if (!(scalar_part(x) > 0.0)) return T(0);
   const double soft = options.softness_deg;
@@ -260,6 +280,11 @@ class RegionPenaltyCost {
   double sqrt_weight_;
   RegionPenaltyOptions options_;
 };
+
+// `base` with the calibration of entry k of a RestCalibration (its rotation or its zeta shift), for a
+// model learned with rest calibration; `base` unchanged where entry k is not calibrated.
+RegionPenaltyOptions calibrated_penalty_options(const RestCalibration& calibration, std::size_t k,
+                                                RegionPenaltyOptions base = {});
 
 // The distance fields of every joint of a model (the feasible regions built with `region_options`),
 // looked up by joint name: what a solver needs to add one RegionPenaltyCost per joint.

@@ -236,4 +236,10 @@ ceres::CostFunction* RegionPenaltyCost::Create(std::shared_ptr<const RegionDista
       new RegionPenaltyCost(std::move(field), weight, options));
 }
 
+RegionPenaltyOptions calibrated_penalty_options(const RestCalibration& calibration, std::size_t k, RegionPenaltyOptions base) {
+  if (k < calibration.calibrated.size() && calibration.calibrated[k]) base.canonical_from_rig_frame = calibration.canonical_from_rig[k];
+  else if (k < calibration.shifted.size() && calibration.shifted[k]) base.zeta_shift_deg = calibration.zeta_shift_deg[k];
+  return base;
+}
+
 }  // namespace vtmotion

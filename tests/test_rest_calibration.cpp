@@ -99,17 +99,24 @@ int column_of(const MotionAngles& a, const Skeleton& sk, const std::string& join
   return -1;
 }
 
+// Rig B of the tests below: the Spine landmark moved forward and down (Spine1 compensating, so everything
+// above stays put) and the hip joints moved down.
+RigOffsets moved_trunk_landmarks() {
+  RigOffsets b;
+  b.spine = {0, 8, 3};
+  b.spine1 = {0, 14, -3};
+  b.left_hip = {8, -8, 0};
+  b.right_hip = {-8, -8, 0};
+  return b;
+}
+
 }  // namespace
 
 TEST(RestCalibration, MovedTrunkLandmarksGiveTheSameLegAngles) {
   // Rig B moves the Spine landmark (forward and down, Spine1 compensating so everything above stays
   // put) and the hip joints (down): the knees' frames (LeftUpLeg, Hips, Spine) turn by a constant
   // rotation inside the pelvis while the thighs stay the same bones, and the rest body frame is the same.
-  RigOffsets a_off, b_off;
-  b_off.spine = {0, 8, 3};
-  b_off.spine1 = {0, 14, -3};
-  b_off.left_hip = {8, -8, 0};
-  b_off.right_hip = {-8, -8, 0};
+  const RigOffsets a_off, b_off = moved_trunk_landmarks();
   const int channels = 6 + 3 * 18;
   const auto frames = random_frames(40, channels, 7);
   const MotionFile a = parse_bvh(humanoid_bvh(a_off, frames), "a.bvh");
@@ -347,12 +354,9 @@ TEST(RestCalibration, AsfAndMotionBuilderConversionsOfOneTrialAgree) {
 
 TEST(RestCalibration, PenaltyOnBothRigsAgrees) {
   // The solver's penalty with calibrated_penalty_options sees the same posture on rigs A and B (the
-  // moved-landmark pair above) as the same, joint by joint, for the rotated and the shifted joints.
-  RigOffsets a_off, b_off;
-  b_off.spine = {0, 8, 3};
-  b_off.spine1 = {0, 14, -3};
-  b_off.left_hip = {8, -8, 0};
-  b_off.right_hip = {-8, -8, 0};
+  // moved-landmark pair above) as the same, for the knees (rotated frames). The UpLegs' shift fixes
+  // zeta only, so their penalties need not agree.
+  const RigOffsets a_off, b_off = moved_trunk_landmarks();
   const auto frames = random_frames(30, 6 + 3 * 18, 11);
   const MotionFile a = parse_bvh(humanoid_bvh(a_off, frames), "a.bvh");
   const MotionFile b = parse_bvh(humanoid_bvh(b_off, frames), "b.bvh");

@@ -280,6 +280,13 @@ TEST(LearnCli, ShardsMergedEqualAllInOne) {
   EXPECT_FALSE(fs::exists(t.path / "x.json"));
   t.write("bad.json", "{\"format\": \"vtmotion-regions\", \"version\": 1, \"bin_deg\": 4, \"joints\": []}");
   EXPECT_NE(run_cli("merge " + all + " " + (t.path / "bad.json").string() + " -o " + (t.path / "y.json").string()), 0);
+  // Calibrated (the default) and --raw models measure angles differently: they do not merge.
+  EXPECT_EQ(read_region_model(all).calibration, "rest-pose-1");
+  const std::string raw = (t.path / "raw.json").string();
+  ASSERT_EQ(run_cli("learn " + ex + " -o " + raw + " --raw --threads 1"), 0);
+  EXPECT_EQ(read_region_model(raw).calibration, "");
+  EXPECT_NE(run_cli("merge " + all + " " + raw + " -o " + (t.path / "z.json").string()), 0);
+  EXPECT_FALSE(fs::exists(t.path / "z.json"));
 }
 
 TEST(DefaultModel, LookupOrder) {

@@ -58,6 +58,7 @@ int run_learn(const LearnArgs& a) {
     j["files_ok"] = result.files_ok;
     j["files_failed"] = result.files_failed;
     j["frames"] = result.frames;
+    j["calibration"] = result.model.calibration;
     j["profile"] = result.model.profile;
     j["joints"] = nlohmann::json::array();
     for (const auto& h : result.model.joints) j["joints"].push_back(h.joint);
@@ -65,8 +66,10 @@ int run_learn(const LearnArgs& a) {
     for (const auto& r : result.failures) f.push_back({{"file", r.input}, {"error", r.error}});
     std::cout << j.dump(2) << "\n";
   } else {
-    std::cout << fmt::format("learned {} files ({} frames), {} failed, {} joints, profile {} -> {}\n", result.files_ok,
-                             result.frames, result.files_failed, result.model.joints.size(), result.model.profile, a.output);
+    std::cout << fmt::format("learned {} files ({} frames), {} failed, {} joints, profile {}, calibration {} -> {}\n",
+                             result.files_ok, result.frames, result.files_failed, result.model.joints.size(),
+                             result.model.profile, result.model.calibration.empty() ? "none (raw)" : result.model.calibration,
+                             a.output);
   }
   return 0;
 }

@@ -210,6 +210,18 @@ TEST_F(Cli, ConvertBadFileFailsAndWritesNothing) {
   EXPECT_EQ(read_text_file(out), "precious");
 }
 
+TEST_F(Cli, AnglesCalibratedNeedsAStandingPoseAndWritesNothingOtherwise) {
+  // This two-leg toy has no LeftUpLeg/RightUpLeg: no body frame, so no calibration; the raw angles work.
+  const fs::path in = write("toy.bvh", kFile);
+  const fs::path out = dir_ / "angles.csv";
+  const Result r = run("angles " + quote(in.string()) + " --calibrated -o " + quote(out.string()));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("--calibrated: LeftUpLeg, RightUpLeg and Head, Neck or Spine1 are not all mapped"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(run("angles " + quote(in.string()) + " -o " + quote(out.string())).status, 0);
+  EXPECT_TRUE(fs::exists(out));
+}
+
 TEST_F(Cli, ConvertWritesWhatTheLibraryWrites) {
   const fs::path f = write("walk.bvh", kFile);
   const fs::path out = dir_ / "out.bvh";

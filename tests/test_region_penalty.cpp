@@ -394,31 +394,31 @@ TEST(RegionPenalty, GradientCheckerOnSyntheticChains) {
   EXPECT_EQ(probed, 90);
 }
 
-TEST(RegionPenalty, CalibrationRotatesTheDirectionBeforeTheField) {
-  // A model learned with rest calibration is read in the canonical frame: the residual must be the
-  // hinge of the field at R u, u the bone direction in the rig's frame (independent: computed here).
-  auto field = std::make_shared<const RegionDistanceField>(irregular_mask(), kZetaBins, kOmegaBins, kBin);
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(25.0 * M_PI / 180.0, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+namespace {
+
+// For a calibrated penalty: on a grid of probes (zeta, omega) the residual must be the plain hinge of the
+// field at expected_direction(zeta, omega, chain) (computed independently by the caller), the calibration
+// must change the residual by more than 1 degree for over a tenth of the probes, and the smooth cost must
+// pass GradientChecker.
+template <typename ExpectedDirection>
+void check_calibrated_penalty(const std::shared_ptr<const RegionDistanceField>& field, RegionPenaltyOptions calibrated,
+                              double omega_first, double omega_step, double tolerance, ExpectedDirection expected_direction) {
   RegionPenaltyOptions plain;
   plain.softness_deg = 0.0;  // plain hinge: residual = max(0, distance)
-  RegionPenaltyOptions rotated = plain;
-  rotated.canonical_from_rig_frame = R;
+  calibrated.softness_deg = 0.0;
   int differ = 0, probed = 0;
   for (double zeta = 5.0; zeta < 180.0; zeta += 20.0)
-    for (double omega = 0.0; omega < 360.0; omega += 30.0) {
+    for (double omega = omega_first; omega < 360.0; omega += omega_step) {
       const Chain c = chain(zeta, omega, 60.0, true);
-      Eigen::Vector3d u;
-      double sine;
-      ASSERT_TRUE(bone_direction_in_reference_frame(c.x3, c.x2, c.x1, c.xv, u, sine));
-      const double expected = std::max(0.0, field->signed_distance_deg(Eigen::Vector3d(R * u)));
-      const double got = region_penalty_residual(*field, rotated, c.x3, c.x2, c.x1, c.xv);
-      EXPECT_NEAR(got, expected, 1e-9) << zeta << " " << omega;
+      const double expected = std::max(0.0, field->signed_distance_deg(expected_direction(zeta, omega, c)));
+      const double got = region_penalty_residual(*field, calibrated, c.x3, c.x2, c.x1, c.xv);
+      EXPECT_NEAR(got, expected, tolerance) << zeta << " " << omega;
       if (std::abs(got - region_penalty_residual(*field, plain, c.x3, c.x2, c.x1, c.xv)) > 1.0) ++differ;
       ++probed;
     }
-  EXPECT_GT(differ, probed / 10);  // the rotation matters
-  rotated.softness_deg = 1.0;
-  std::unique_ptr<ceres::CostFunction> cost(RegionPenaltyCost::Create(field, 2.0, rotated));
+  EXPECT_GT(differ, probed / 10);  // the calibration matters
+  calibrated.softness_deg = 1.0;
+  std::unique_ptr<ceres::CostFunction> cost(RegionPenaltyCost::Create(field, 2.0, calibrated));
   for (double zeta : {30.0, 71.0, 120.0})
     for (double omega : {60.0, 200.0}) {
       std::string log;
@@ -426,33 +426,33 @@ TEST(RegionPenalty, CalibrationRotatesTheDirectionBeforeTheField) {
     }
 }
 
+}  // namespace
+
+TEST(RegionPenalty, CalibrationRotatesTheDirectionBeforeTheField) {
+  // A model learned with rest calibration is read in the canonical frame: the residual must be the
+  // hinge of the field at R u, u the bone direction in the rig's frame.
+  auto field = std::make_shared<const RegionDistanceField>(irregular_mask(), kZetaBins, kOmegaBins, kBin);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(25.0 * M_PI / 180.0, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  RegionPenaltyOptions rotated;
+  rotated.canonical_from_rig_frame = R;
+  check_calibrated_penalty(field, rotated, 0.0, 30.0, 1e-9, [&](double, double, const Chain& c) {
+    Eigen::Vector3d u;
+    double sine;
+    EXPECT_TRUE(bone_direction_in_reference_frame(c.x3, c.x2, c.x1, c.xv, u, sine));
+    return Eigen::Vector3d(R * u);
+  });
+}
+
 TEST(RegionPenalty, ZetaShiftMovesTheDirectionAlongItsMeridian) {
   auto field = std::make_shared<const RegionDistanceField>(irregular_mask(), kZetaBins, kOmegaBins, kBin);
-  RegionPenaltyOptions plain;
-  plain.softness_deg = 0.0;
   for (double shift : {-17.0, 23.5}) {
-    RegionPenaltyOptions shifted = plain;
+    SCOPED_TRACE(shift);
+    RegionPenaltyOptions shifted;
     shifted.zeta_shift_deg = shift;
-    int differ = 0, probed = 0;
-    for (double zeta = 5.0; zeta < 180.0; zeta += 20.0)
-      for (double omega = 10.0; omega < 360.0; omega += 40.0) {
-        const Chain c = chain(zeta, omega, 60.0, true);
-        // Expected, from the angles (independent of the direction arithmetic in the residual).
-        const double z = std::clamp(zeta + shift, 0.0, 180.0);
-        const double expected = std::max(0.0, field->signed_distance_deg(direction_from_vector_torsion(z, omega)));
-        const double got = region_penalty_residual(*field, shifted, c.x3, c.x2, c.x1, c.xv);
-        EXPECT_NEAR(got, expected, 1e-6) << zeta << " " << omega << " " << shift;
-        if (std::abs(got - region_penalty_residual(*field, plain, c.x3, c.x2, c.x1, c.xv)) > 1.0) ++differ;
-        ++probed;
-      }
-    EXPECT_GT(differ, probed / 10);
-    shifted.softness_deg = 1.0;
-    std::unique_ptr<ceres::CostFunction> cost(RegionPenaltyCost::Create(field, 2.0, shifted));
-    for (double zeta : {30.0, 71.0, 120.0})
-      for (double omega : {60.0, 200.0}) {
-        std::string log;
-        EXPECT_TRUE(probe_cost(cost.get(), chain(zeta, omega, 60.0, true), 1e-5, nullptr, &log)) << zeta << " " << omega << "\n" << log;
-      }
+    // Expected from the angles, independent of the direction arithmetic in the residual.
+    check_calibrated_penalty(field, shifted, 10.0, 40.0, 1e-6, [&](double zeta, double omega, const Chain&) {
+      return direction_from_vector_torsion(std::clamp(zeta + shift, 0.0, 180.0), omega);
+    });
   }
 }
 

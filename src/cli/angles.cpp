@@ -1,7 +1,5 @@
 // vtmotion angles FILE [-o OUT.csv] [--frames A:B] [--profile P] [--table T] [--canonical] [--calibrated]:
 // per-frame vector angle zeta and torsion angle omega of every analysed joint, as CSV.
-#include <filesystem>
-#include <optional>
 
 #include "cli/common.hpp"
 #include "vtmotion/error.hpp"
@@ -21,26 +19,9 @@ struct Options {
 int run_angles(const Options& o) {
   const MotionFile m = load_motion(o.inputs);
   const Skeleton& sk = m.skeleton;
-  std::optional<RigProfile> file_profile;
-  const RigProfile* profile = nullptr;
-  if (!o.profile.empty()) {
-    profile = find_builtin_profile(o.profile);
-    if (!profile) {
-      if (!std::filesystem::exists(o.profile)) throw Error("--profile " + o.profile + ": neither a built-in profile nor a file");
-      file_profile = read_profile(o.profile);
-      profile = &*file_profile;
-    }
-  }
-  const HumanoidMapping mapping = map_humanoid(sk, profile);
-  std::vector<ReferenceJoints> refs;
-  if (o.table == "rule") {
-    refs = reference_joints(sk, &mapping);
-    sort_paper_first(refs, mapping);
-  } else if (o.table == "canonical") {
-    refs = canonical_reference_joints(sk, mapping);
-  } else {
-    refs = analysed_joints(sk, mapping);
-  }
+  RigProfile storage;
+  const HumanoidMapping mapping = map_humanoid(sk, resolve_profile(o.profile, storage));
+  const std::vector<ReferenceJoints> refs = reference_table(sk, mapping, o.table);
   FrameRange range;
   if (!o.frames.empty()) range = parse_frame_range(o.frames.c_str(), true);
   MotionAngles a = motion_angles(sk, m.motion, refs, range, 2);
@@ -78,12 +59,11 @@ void setup(CLI::App& app, Runner& run) {
       "undefined in a frame (references collinear, bone on the axis, zero-length bone) is an empty field. The "
       "reference joints are those of `vtmotion refs` with the same --profile and --table.");
   auto o = std::make_shared<Options>();
-  app.add_option("FILE", o->inputs, "a BVH file, or SKELETON.asf MOTION.amc")->required()->expected(1, 2);
+  add_motion_argument(app, "FILE", o->inputs);
   app.add_option("-o,--output", o->output, "output CSV (default: standard output)");
   app.add_option("--frames", o->frames, "frame range A:B or A:B:STEP (0-based, half-open)");
   app.add_option("--profile", o->profile, "rig profile: built-in name or JSON file (default: detected)");
-  app.add_option("--table", o->table, "reference table: rule (default), canonical or analysed (see `vtmotion refs --help`)")
-      ->check(CLI::IsMember({"rule", "canonical", "analysed"}));
+  add_table_option(app, o->table, "reference table: rule (default), canonical or analysed (see `vtmotion refs --help`)");
   app.add_flag("--canonical", o->canonical, "name joints by their canonical humanoid names where mapped");
   app.add_flag("--calibrated", o->calibrated,
                "the angles as models learned with rest calibration see them (trunk frames mapped onto the canonical "

@@ -101,7 +101,7 @@ void setup(CLI::App& app, Runner& run) {
       "frames with any joint outside. Other rigs are checked through canonical joint names. Exit codes: 0 done, "
       "3 with --fail-outside when any frame has a joint outside, 2 bad input file, 1 other errors.");
   auto a = std::make_shared<CheckArgs>();
-  app.add_option("MOTION", a->inputs, "a BVH file, or SKELETON.asf MOTION.amc")->required()->expected(1, 2);
+  add_motion_argument(app, "MOTION", a->inputs);
   app.add_option("--model", a->model, "region model (default: the shipped model, see constraints/README.md; env VTMOTION_MODEL)");
   app.add_flag("--json", a->json,
                "print JSON {joints:[{joint, frames, outside_share, worst:[{frame, zeta, omega, distance_deg}]}], "

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <filesystem>
 #include <iostream>
 
 namespace vtmotion::cli {
@@ -17,6 +18,36 @@ static bool ends_with(const std::string& s, const char* suffix) {
   for (size_t i = 0; i < t.size(); ++i)
     if (std::tolower(static_cast<unsigned char>(s[s.size() - t.size() + i])) != t[i]) return false;
   return true;
+}
+
+CLI::Option* add_motion_argument(CLI::App& app, const std::string& name, std::vector<std::string>& inputs) {
+  return app.add_option(name, inputs, "a BVH file, or SKELETON.asf MOTION.amc")->required()->expected(1, 2);
+}
+
+const RigProfile* resolve_profile(const std::string& name, RigProfile& storage) {
+  if (name.empty()) return nullptr;
+  if (const RigProfile* p = find_builtin_profile(name)) return p;
+  std::error_code ec;
+  if (!std::filesystem::exists(name, ec)) {
+    std::string names;
+    for (const auto& p : builtin_profiles()) names += (names.empty() ? "" : ", ") + p.name;
+    throw Error("unknown profile \"" + name + "\" (built-in: " + names + "; or give a profile JSON file)");
+  }
+  storage = read_profile(name);
+  return &storage;
+}
+
+std::vector<ReferenceJoints> reference_table(const Skeleton& skeleton, const HumanoidMapping& mapping, const std::string& table) {
+  if (table == "canonical") return canonical_reference_joints(skeleton, mapping);
+  if (table == "analysed") return analysed_joints(skeleton, mapping);
+  if (table != "rule") throw Error("unknown reference table '" + table + "' (rule, canonical or analysed)");
+  std::vector<ReferenceJoints> refs = reference_joints(skeleton, &mapping);
+  sort_paper_first(refs, mapping);
+  return refs;
+}
+
+CLI::Option* add_table_option(CLI::App& app, std::string& table, const std::string& help) {
+  return app.add_option("--table", table, help)->check(CLI::IsMember({"rule", "canonical", "analysed"}));
 }
 
 MotionFile load_motion(const std::vector<std::string>& inputs) {

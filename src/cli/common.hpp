@@ -8,6 +8,8 @@
 
 #include "vtmotion/asf_amc.hpp"
 #include "vtmotion/bvh.hpp"
+#include "vtmotion/humanoid.hpp"
+#include "vtmotion/vector_torsion.hpp"
 
 namespace vtmotion::cli {
 
@@ -22,8 +24,16 @@ struct Register {
   Register(const char* name, void (*setup)(CLI::App&, Runner&)) { commands().push_back({name, setup}); }
 };
 
+// The positional motion argument every command takes: "FILE.bvh" or "SKELETON.asf MOTION.amc".
+CLI::Option* add_motion_argument(CLI::App& app, const std::string& name, std::vector<std::string>& inputs);
 // Loads "FILE.bvh" or "SKELETON.asf MOTION.amc"; prints warnings to stderr.
 MotionFile load_motion(const std::vector<std::string>& inputs);
+// --profile: "" -> nullptr (detected); a built-in profile name; else a profile JSON file read into storage.
+const RigProfile* resolve_profile(const std::string& name, RigProfile& storage);
+// --table: "rule" (reference_joints, paper joints first), "canonical" or "analysed".
+std::vector<ReferenceJoints> reference_table(const Skeleton& skeleton, const HumanoidMapping& mapping, const std::string& table);
+// The --table option with its three choices.
+CLI::Option* add_table_option(CLI::App& app, std::string& table, const std::string& help);
 // Writes to a file atomically, or to stdout when path is "-" or empty.
 void write_output(const std::string& path, const std::string& content);
 bool stderr_is_terminal();

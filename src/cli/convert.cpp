@@ -28,7 +28,7 @@ void setup(CLI::App& app, Runner& run) {
   auto order = std::make_shared<std::string>();
   auto frames = std::make_shared<std::string>();
   auto sanitize = std::make_shared<bool>(false);
-  app.add_option("INPUT", *inputs, "a BVH file, or SKELETON.asf MOTION.amc")->required()->expected(1, 2);
+  add_motion_argument(app, "INPUT", *inputs);
   app.add_option("-o,--output", *out, "output BVH file ('-' for standard output)")->required();
   app.add_option("--order", *order, "rewrite every joint's rotation channels in this Euler order (e.g. ZXY); default: keep each joint's own");
   app.add_option("--frames", *frames, "frames A:B[:STEP], half-open, 0-based");

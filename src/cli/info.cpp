@@ -74,7 +74,7 @@ void setup(CLI::App& app, Runner& run) {
   app.description("Print joints (parents, offsets, channel orders, zero-length joints), frames, frame time and duration.");
   auto inputs = std::make_shared<std::vector<std::string>>();
   auto json = std::make_shared<bool>(false);
-  app.add_option("FILE", *inputs, "a BVH file, or SKELETON.asf MOTION.amc")->required()->expected(1, 2);
+  add_motion_argument(app, "FILE", *inputs);
   app.add_flag("--json", *json, "print JSON (frames, frame_time, joints[{name, parent, offset, channels}])");
   run = [=] { return run_info(*inputs, *json); };
 }

@@ -50,7 +50,7 @@ void setup(CLI::App& app, Runner& run) {
   auto frames = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto ends = std::make_shared<bool>(false);
-  app.add_option("FILE", *inputs, "a BVH file, or SKELETON.asf MOTION.amc")->required()->expected(1, 2);
+  add_motion_argument(app, "FILE", *inputs);
   app.add_option("--frames", *frames, "half-open frame range A:B (0-based; A: and :B allowed)");
   app.add_option("-o,--output", *out, "output CSV (default: standard output)");
   app.add_flag("--end-sites", *ends, "also write End Sites as rows named <joint>_EndSite");

@@ -2,10 +2,8 @@
 // the reference joints (r1, r2, r3) of every analysed joint.
 #include <fmt/format.h>
 
-#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <optional>
 
 #include "cli/common.hpp"
 #include "vtmotion/error.hpp"
@@ -17,30 +15,9 @@ namespace {
 int run_refs(const std::vector<std::string>& inputs, bool json, const std::string& profile_arg, const std::string& table) {
   const MotionFile m = load_motion(inputs);
   const Skeleton& sk = m.skeleton;
-  std::optional<RigProfile> file_profile;
-  const RigProfile* profile = nullptr;
-  if (!profile_arg.empty()) {
-    profile = find_builtin_profile(profile_arg);
-    if (!profile) {
-      if (!std::filesystem::exists(profile_arg)) {
-        std::string names;
-        for (const auto& p : builtin_profiles()) names += (names.empty() ? "" : ", ") + p.name;
-        throw Error("--profile " + profile_arg + ": neither a built-in profile (" + names + ") nor a file");
-      }
-      file_profile = read_profile(profile_arg);
-      profile = &*file_profile;
-    }
-  }
-  const HumanoidMapping mapping = map_humanoid(sk, profile);
-  std::vector<ReferenceJoints> refs;
-  if (table == "rule") {
-    refs = reference_joints(sk, &mapping);
-    sort_paper_first(refs, mapping);
-  } else if (table == "canonical") {
-    refs = canonical_reference_joints(sk, mapping);
-  } else {
-    refs = analysed_joints(sk, mapping);
-  }
+  RigProfile storage;
+  const HumanoidMapping mapping = map_humanoid(sk, resolve_profile(profile_arg, storage));
+  const std::vector<ReferenceJoints> refs = reference_table(sk, mapping, table);
   auto canon = [&](int j) { return mapping.canonical_of_joint[j]; };
   if (json) {
     nlohmann::json list = nlohmann::json::array();
@@ -85,10 +62,10 @@ void setup(CLI::App& app, Runner& run) {
   auto json = std::make_shared<bool>(false);
   auto profile = std::make_shared<std::string>();
   auto table = std::make_shared<std::string>("rule");
-  app.add_option("FILE", *inputs, "a BVH file, or SKELETON.asf MOTION.amc")->required()->expected(1, 2);
+  add_motion_argument(app, "FILE", *inputs);
   app.add_flag("--json", *json, "print JSON: a list of {joint, refs: [r1, r2, r3], buildable, canonical} (joints named as in the file; canonical is null where unmapped)");
   app.add_option("--profile", *profile, "rig profile: a built-in name (cmu-mb, cmu-asf, cmu-daz, bandai-namco, cc-base, mixamo, generic) or a JSON profile file; default: detected");
-  app.add_option("--table", *table, "rule, canonical or analysed")->check(CLI::IsMember({"rule", "canonical", "analysed"}));
+  add_table_option(app, *table, "rule, canonical or analysed");
   run = [=] { return run_refs(*inputs, *json, *profile, *table); };
 }
 Register reg("refs", setup);

@@ -92,7 +92,7 @@ void setup(CLI::App& app, Runner& run) {
       "Draw a filmstrip of stick figures (SVG): one column per frame labelled with its number and time, one row per "
       "view (front: X-Y, side: Z-Y when Y is up), the floor at the lowest point shown, one scale for all figures.");
   auto a = std::make_shared<RenderArgs>();
-  app.add_option("MOTION", a->inputs, "a BVH file, or SKELETON.asf MOTION.amc")->required()->expected(1, 2);
+  add_motion_argument(app, "MOTION", a->inputs);
   app.add_option("-o,--output", a->output, "output SVG ('-' = standard output)")->required();
   app.add_option("--frames", a->frames, "frames A:B:STEP (0-based, half-open; default: 8 evenly spaced)");
   app.add_option("--views", a->views, "views as rows: front, side or front,side (default)");

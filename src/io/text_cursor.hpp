@@ -73,14 +73,14 @@ class TextCursor {
   // Next run of non-whitespace on the current line; empty at line end.
   std::string_view token() {
     skip_blanks();
-    const size_t b = pos_;
-    while (pos_ < text_.size() && text_[pos_] != '\n' && !is_space(text_[pos_])) ++pos_;
-    return text_.substr(b, pos_ - b);
+    const std::string_view t = peek_token();
+    pos_ += t.size();
+    return t;
   }
   // The token() that follows the cursor, without consuming it.
   std::string_view peek_token() const {
     size_t b = pos_;
-    while (b < text_.size() && text_[b] != '\n' && is_space(text_[b])) ++b;
+    while (b < text_.size() && is_space(text_[b])) ++b;
     size_t e = b;
     while (e < text_.size() && text_[e] != '\n' && !is_space(text_[e])) ++e;
     return text_.substr(b, e - b);

@@ -277,6 +277,13 @@ TEST(RestCalibration, ModelFileKeepsTheCalibrationAndRejectsUnknownOnes) {
   RegionModel empty(10.0);
   empty.merge(m);
   EXPECT_EQ(empty.calibration, kRestCalibrationName);
+  // A model made in code with a calibration this version does not know: learning into it fails and,
+  // as for any failing motion, adds nothing.
+  RegionModel bogus(10.0);
+  bogus.calibration = "future-2";
+  const MotionFile walk = parse_bvh(humanoid_bvh(RigOffsets{}, random_frames(2, 6 + 3 * 18, 5)), "walk.bvh");
+  EXPECT_THROW(add_motion_to_model(bogus, walk, map_humanoid(walk.skeleton)), Error);
+  EXPECT_TRUE(bogus.joints.empty());
   std::filesystem::remove_all(dir);
 }
 

@@ -287,9 +287,9 @@ std::uint64_t add_motion_to_model(RegionModel& model, const MotionFile& motion, 
     if (const JointHistogram* h = model.find(a.name); h && (h->refs != a.ref_names || h->buildable != a.refs.buildable))
       throw Error("joint " + a.name + ": references " + a.ref_names[0] + ", " + a.ref_names[1] + ", " + a.ref_names[2] +
                   " here but " + h->refs[0] + ", " + h->refs[1] + ", " + h->refs[2] + " in the model");
+  const std::optional<RestCalibration> calibration = calibration_for(model, motion, mapping, joints);  // may throw
   std::vector<JointHistogram*> hist;
   for (const auto& a : joints) hist.push_back(&model.get_or_add(a.name, a.ref_names, a.refs.buildable));
-  const std::optional<RestCalibration> calibration = calibration_for(model, motion, mapping, joints);
   AngleRunner run(sk, joints);
   if (calibration) run.calibration = &*calibration;
   for (int f = 0; f < motion.motion.frame_count; ++f) {

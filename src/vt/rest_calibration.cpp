@@ -182,13 +182,12 @@ RestCalibration posture_calibration(const std::vector<Eigen::Vector3d>& rest, co
     if (!p3 || !p2 || !p1) continue;
     const auto f_canon = reference_frame(*p3, *p2, *p1, kMinRestFrameDeg);
     if (!f_rig || !f_canon) {
-      // No rest frame: shift zeta alone (the angle at r1 between r2 and v needs no frame).
+      // No rest frame: shift zeta alone (the angle at r1 between r2 and v needs no frame; omega is NaN here).
       if (!pv) continue;
-      auto rest_zeta = [](const Eigen::Vector3d& x2, const Eigen::Vector3d& x1, const Eigen::Vector3d& xv) {
-        const Eigen::Vector3d a = x2 - x1, b = xv - x1;
-        return a.norm() > 0.0 && b.norm() > 0.0 ? std::atan2(a.cross(b).norm(), a.dot(b)) * kDegPerRad : NAN;
-      };
-      const double shift = rest_zeta(*p2, *p1, *pv) - rest_zeta(rest[r.refs[1]], rest[r.refs[0]], rest[r.joint]);
+      double canon_zeta, rig_zeta, omega;
+      vector_torsion_checked(*p3, *p2, *p1, *pv, canon_zeta, omega);
+      vector_torsion_checked(rest[r.refs[2]], rest[r.refs[1]], rest[r.refs[0]], rest[r.joint], rig_zeta, omega);
+      const double shift = canon_zeta - rig_zeta;
       if (std::isfinite(shift)) {
         c.zeta_shift_deg[k] = shift;
         c.shifted[k] = 1;

@@ -151,7 +151,8 @@ std::string write_bvh(const Skeleton& skeleton, const Motion& motion, const BvhW
   s += "MOTION\nFrames: ";
   s += std::to_string(frames.size());
   s += "\nFrame Time: ";
-  append_number(s, motion.frame_time);
+  // Every STEP-th frame is kept, so each written frame lasts STEP original frames: the clip keeps its speed.
+  append_number(s, motion.frame_time * range.step);
   s += '\n';
 
   std::vector<Eigen::Vector3d> previous(n);

@@ -205,8 +205,9 @@ TEST(CheckCli, JsonExitCodesAndDefaultModel) {
     ASSERT_EQ(run_cli("check " + ex + " --json", &out, "env -u VTMOTION_MODEL"), 0);
     EXPECT_EQ(fs::weakly_canonical(nlohmann::json::parse(out)["model"].get<std::string>()), fs::weakly_canonical(kShippedModel));
   }
-  // Bad model: exit 2 (file content), missing motion: non-zero.
+  // Bad model: exit 1 (bad input file; 2 is bad usage), missing motion: non-zero.
   std::ofstream(t.path / "bad.json") << "{\"format\": \"vtmotion-regions\",\n \"version\": 1, \"bin_deg\": 2, \"joints\": [}";
-  EXPECT_EQ(run_cli("check " + ex + " --model " + (t.path / "bad.json").string()), 2);
+  EXPECT_EQ(run_cli("check " + ex + " --model " + (t.path / "bad.json").string()), 1);
+  EXPECT_EQ(run_cli("check " + ex + " --model " + model + " --worst -1"), 2);
   EXPECT_NE(run_cli("check " + (t.path / "missing.bvh").string() + " --model " + model), 0);
 }

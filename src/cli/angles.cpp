@@ -1,6 +1,7 @@
 // vtmotion angles FILE [-o OUT.csv] [--frames A:B] [--profile P] [--table T] [--canonical] [--calibrated]:
 // per-frame vector angle zeta and torsion angle omega of every analysed joint, as CSV.
 
+#include "cli/arguments.hpp"
 #include "cli/common.hpp"
 #include "vtmotion/error.hpp"
 #include "vtmotion/rest_calibration.hpp"
@@ -23,7 +24,7 @@ int run_angles(const Options& o) {
   const HumanoidMapping mapping = map_humanoid(sk, resolve_profile(o.profile, storage));
   const std::vector<ReferenceJoints> refs = reference_table(sk, mapping, o.table);
   FrameRange range;
-  if (!o.frames.empty()) range = parse_frame_range(o.frames.c_str(), true);
+  if (!o.frames.empty()) range = frame_range_argument(o.frames, true);
   MotionAngles a = motion_angles(sk, m.motion, refs, range, 2);
   if (o.calibrated) {
     const RestCalibration c = rest_calibration(sk, mapping, refs, &m.motion);

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "cli/arguments.hpp"
 #include "cli/common.hpp"
 #include "cli/region_options.hpp"
 #include "vtmotion/learn.hpp"
@@ -99,7 +100,7 @@ void setup(CLI::App& app, Runner& run) {
       "Check a motion against the feasible regions of a region model: per joint the share of frames outside "
       "its region and the worst frames with their angular distance to the region; the whole-body share of "
       "frames with any joint outside. Other rigs are checked through canonical joint names. Exit codes: 0 done, "
-      "3 with --fail-outside when any frame has a joint outside, 2 bad input file, 1 other errors.");
+      "3 with --fail-outside when any frame has a joint outside, 1 a bad input file or another error, 2 bad usage.");
   auto a = std::make_shared<CheckArgs>();
   add_motion_argument(app, "MOTION", a->inputs);
   app.add_option("--model", a->model, "region model (default: the shipped model, see constraints/README.md; env VTMOTION_MODEL)");
@@ -107,10 +108,10 @@ void setup(CLI::App& app, Runner& run) {
                "print JSON {joints:[{joint, frames, outside_share, worst:[{frame, zeta, omega, distance_deg}]}], "
                "whole_body_outside_share}");
   app.add_flag("--fail-outside", a->fail_outside, "exit with code 3 when any frame has a joint outside its region");
-  app.add_option("--worst", a->worst, "worst frames listed per joint")->default_val(5)->check(CLI::NonNegativeNumber);
+  app.add_option("--worst", a->worst, "worst frames listed per joint")->default_val(5)->check(non_negative());
   app.add_option("--profile", a->profile, "rig profile name or profile JSON file (default: the best built-in)");
-  app.add_option("--mass", a->mass, "share of the smoothed mass a region keeps")->default_val(0.995)->check(CLI::Range(1e-9, 1.0));
-  app.add_option("--smoothing", a->smoothing, "Gaussian smoothing on the sphere, degrees (0 = none)")->default_val(2.0)->check(CLI::NonNegativeNumber);
+  app.add_option("--mass", a->mass, "share of the smoothed mass a region keeps")->default_val(0.995)->check(number_in(1e-9, 1.0));
+  app.add_option("--smoothing", a->smoothing, "Gaussian smoothing on the sphere, degrees (0 = none)")->default_val(2.0)->check(number_in(0.0, 45.0));
   run = [=] { return run_check(*a); };
 }
 Register reg("check", setup);

@@ -1,4 +1,5 @@
 // vtmotion convert INPUT -o OUT.bvh [--order ZXY] [--frames A:B[:STEP]] [--sanitize-names]
+#include "cli/arguments.hpp"
 #include "cli/common.hpp"
 
 namespace vtmotion::cli {
@@ -9,9 +10,9 @@ int run_convert(const std::vector<std::string>& inputs, const std::string& outpu
   BvhWriteOptions opt;
   if (!order.empty()) {
     opt.order = parse_euler_order(order);
-    if (!opt.order) throw Error("--order must be one of XYZ XZY YXZ YZX ZXY ZYX, not '" + order + "'");
+    if (!opt.order) throw UsageError("--order must be one of XYZ XZY YXZ YZX ZXY ZYX, not '" + order + "'");
   }
-  if (!frames.empty()) opt.frames = parse_frame_range(frames.c_str(), true);
+  if (!frames.empty()) opt.frames = frame_range_argument(frames, true);
   opt.sanitize_names = sanitize;
   const MotionFile m = load_motion(inputs);
   write_output(output, write_bvh(m.skeleton, m.motion, opt));

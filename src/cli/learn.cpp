@@ -5,6 +5,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 
+#include "cli/arguments.hpp"
 #include "cli/common.hpp"
 #include "cli/region_options.hpp"
 #include "vtmotion/learn.hpp"
@@ -25,11 +26,16 @@ struct LearnArgs {
 };
 
 int run_learn(const LearnArgs& a) {
-  std::vector<MotionInput> inputs = collect_motion_inputs(a.inputs);
+  std::pair<int, int> shard{1, 1};
   if (!a.shard.empty()) {
-    const auto [k, n] = parse_shard(a.shard);
-    inputs = shard_inputs(inputs, k, n);
+    try {
+      shard = parse_shard(a.shard);
+    } catch (const Error& e) {
+      throw UsageError(std::string("--shard: ") + e.what());
+    }
   }
+  std::vector<MotionInput> inputs = collect_motion_inputs(a.inputs);
+  if (!a.shard.empty()) inputs = shard_inputs(inputs, shard.first, shard.second);
   if (inputs.empty()) throw Error("no motion files found (BVH, or AMC with its ASF)");
   RigProfile profile_storage;
   LearnOptions opt;

@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "cli/arguments.hpp"
 #include "cli/common.hpp"
 #include "vtmotion/rest_calibration.hpp"
 #include "vtmotion/heatmap.hpp"
@@ -90,7 +91,6 @@ Overlay overlay_angles(const std::vector<std::string>& inputs, const RegionModel
 
 int run_plot(const PlotArgs& a) {
   const RegionModel model = a.model.empty() ? read_default_model() : read_region_model(a.model);
-  if (!(a.mass > 0.0 && a.mass <= 1.0)) throw Error("--model-mass must be in (0, 1]");
   const std::vector<const JointHistogram*> order = plot_order(model, a.joints);
   Overlay overlay;
   if (!a.overlay.empty()) overlay = overlay_angles(a.overlay, model);
@@ -215,9 +215,10 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--overlay", a->overlay, "draw this motion's (zeta, omega) trajectory on each plot (BVH, or ASF AMC)")
       ->expected(1, 2);
   app.add_option("--joints", a->joints, "only these joints, comma-separated (model names), in this order");
-  app.add_option("--model-mass", a->mass, "share of the smoothed counts the feasible region keeps (default 0.995)");
+  app.add_option("--model-mass", a->mass, "share of the smoothed counts the feasible region keeps (default 0.995)")
+      ->check(number_in(1e-9, 1.0));
   app.add_option("--smoothing", a->smoothing, "smoothing kernel's angular standard deviation in degrees (default 2)")
-      ->check(CLI::Range(0.0, 45.0));
+      ->check(number_in(0.0, 45.0));
   app.add_flag("--json", a->json, "print JSON (per joint: file, refs, total, share_of_square, share_of_sphere)");
   run = [a] { return run_plot(*a); };
 }

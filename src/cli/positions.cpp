@@ -1,4 +1,5 @@
 // vtmotion positions FILE [--frames A:B] [-o OUT.csv]: world joint positions as CSV.
+#include "cli/arguments.hpp"
 #include "cli/common.hpp"
 #include "vtmotion/kinematics.hpp"
 
@@ -9,7 +10,7 @@ int run_positions(const std::vector<std::string>& inputs, const std::string& fra
   const MotionFile m = load_motion(inputs);
   const Skeleton& sk = m.skeleton;
   FrameRange range;
-  if (!frames.empty()) range = parse_frame_range(frames.c_str(), false);
+  if (!frames.empty()) range = frame_range_argument(frames, false);
   range = resolve(range, m.motion.frame_count);
   std::string csv = "frame,joint,x,y,z\n";
   csv.reserve(static_cast<size_t>(range.end - range.begin) * sk.joint_count() * 48);

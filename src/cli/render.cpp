@@ -6,6 +6,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "cli/arguments.hpp"
 #include "cli/common.hpp"
 #include "vtmotion/filmstrip.hpp"
 
@@ -33,7 +34,7 @@ std::vector<FilmstripView> parse_views(const std::string& text) {
     const std::string v = text.substr(start, comma - start);
     if (v == "front") views.push_back(FilmstripView::Front);
     else if (v == "side") views.push_back(FilmstripView::Side);
-    else throw Error("--views: unknown view '" + v + "' (use front, side or front,side)");
+    else throw UsageError("--views: unknown view '" + v + "' (use front, side or front,side)");
     start = comma + 1;
   }
   return views;
@@ -43,7 +44,7 @@ int run_render(const RenderArgs& a) {
   const MotionFile m = load_motion(a.inputs);
   FilmstripOptions o;
   if (!a.frames.empty()) {
-    const FrameRange r = resolve(parse_frame_range(a.frames.c_str(), true), m.motion.frame_count);
+    const FrameRange r = resolve(frame_range_argument(a.frames, true), m.motion.frame_count);
     for (int f = r.begin; f < r.end; f += r.step) o.frames.push_back(f);
   }
   o.views = parse_views(a.views);
@@ -55,7 +56,7 @@ int run_render(const RenderArgs& a) {
     if (a.up == "x" || a.up == "X") o.up_axis = 0;
     else if (a.up == "y" || a.up == "Y") o.up_axis = 1;
     else if (a.up == "z" || a.up == "Z") o.up_axis = 2;
-    else throw Error("--up: use x, y or z");
+    else throw UsageError("--up: use x, y or z");
   }
   o.end_sites = a.end_sites;
   o.figure_height_px = a.height;
@@ -99,7 +100,7 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--highlight", a->highlight, "colour this joint and its descendants (the limb) red");
   app.add_flag("--end-sites", a->end_sites, "also draw End Site bones");
   app.add_option("--up", a->up, "up axis x, y or z (default: Y, unless the rest pose and the shown frames are both clearly taller along another axis)");
-  app.add_option("--height", a->height, "figure height in pixels (default 220)")->check(CLI::Range(20.0, 4000.0));
+  app.add_option("--height", a->height, "figure height in pixels (default 220)")->check(number_in(20.0, 4000.0));
   app.add_flag("--json", a->json, "print a JSON summary (frames, up_axis, bones_per_figure, floor, scale) instead of a line");
   run = [a] { return run_render(*a); };
 }

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "cli/arguments.hpp"
 #include "cli/common.hpp"
 #include "vtmotion/validate.hpp"
 
@@ -64,14 +65,14 @@ void setup(CLI::App& app, Runner& run) {
       ->delimiter(',')
       ->capture_default_str();
   app.add_option("--test-subjects", a->test_subjects, "held-out subjects, comma-separated")->delimiter(',')->capture_default_str();
-  app.add_option("--random", a->random, "number of random postures (0 = none)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--random", a->random, "number of random postures (0 = none)")->capture_default_str()->check(non_negative());
   app.add_option("--seed", a->seed, "seed of the random postures")->capture_default_str();
   app.add_option("-o,--output", a->output, "write the table as Markdown to this file");
   app.add_flag("--json", a->json, "print JSON instead of the table");
   app.add_option("--threads", a->threads, "learning threads (0 = all cores)")->capture_default_str();
   app.add_option("--bin", a->bin_deg, "histogram cell size in degrees")->capture_default_str();
-  app.add_option("--mass", a->mass, "share of the smoothed mass kept in a region")->capture_default_str();
-  app.add_option("--smoothing", a->smoothing_deg, "Gaussian smoothing on the sphere, degrees")->capture_default_str();
+  app.add_option("--mass", a->mass, "share of the smoothed mass kept in a region")->capture_default_str()->check(number_in(1e-9, 1.0));
+  app.add_option("--smoothing", a->smoothing_deg, "Gaussian smoothing on the sphere, degrees")->capture_default_str()->check(number_in(0.0, 45.0));
   run = [a] {
     // An explicit empty list ("") means all subjects not held out.
     a->train_subjects.erase(std::remove(a->train_subjects.begin(), a->train_subjects.end(), ""), a->train_subjects.end());

@@ -1,0 +1,306 @@
+// vtmotion retarget SOURCE... -o OUT (--target TARGET.bvh | --scale SPEC) [--method vt|ik|copy] ...
+#include <fmt/format.h>
+
+#include <atomic>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "cli/common.hpp"
+#include "cli/region_options.hpp"
+#include "vtmotion/body_scale.hpp"
+#include "vtmotion/filmstrip.hpp"
+#include "vtmotion/learn.hpp"
+#include "vtmotion/retarget.hpp"
+
+namespace vtmotion::cli {
+namespace {
+
+struct RetargetArgs {
+  std::vector<std::string> inputs;
+  std::string output, target, scale, map, source_map, model, method = "vt", summary, frames, weights, hands = "relative",
+                                                              filmstrip;
+  bool no_contacts = false;
+  int jobs = 0;
+};
+
+nlohmann::json summary_json(const RetargetResult& r, const std::string& source, const std::string& output,
+                            const CheckResult* before, const CheckResult* after) {
+  const RetargetSummary& s = r.summary;
+  nlohmann::json j;
+  j["source"] = source;
+  j["output"] = output;
+  j["method"] = s.method;
+  j["source_profile"] = s.source_profile;
+  j["target_profile"] = s.target_profile;
+  j["frames"] = s.frames;
+  j["frame_time"] = r.motion.frame_time;
+  j["leg_ratio"] = s.leg_ratio;
+  j["source_height"] = s.source_height;
+  j["target_height"] = s.target_height;
+  j["source_reference"] = s.source_reference;
+  j["target_reference"] = s.target_reference;
+  j["added_pose_frame"] = s.added_pose_frame;
+  auto& m = j["mapped"] = nlohmann::json::array();
+  for (const auto& [t, src] : s.mapped) m.push_back({{"target", t}, {"source", src}});
+  j["target_unmapped"] = s.target_unmapped;
+  j["term_cost"] = s.term_cost;
+  auto& c = j["contacts"] = nlohmann::json::array();
+  for (const auto& fc : s.contacts)
+    c.push_back({{"joint", fc.joint},
+                 {"target_joint", fc.target_joint},
+                 {"frames", fc.frames},
+                 {"share", fc.share},
+                 {"runs", fc.runs},
+                 {"plant_drift_mean_L", fc.drift_mean_l},
+                 {"plant_drift_max_L", fc.drift_max_l},
+                 {"speed_mean_H_per_s", fc.speed_mean_h}});
+  auto share = [](const CheckResult& cr) {
+    long long out = 0, all = 0;
+    for (const auto& jc : cr.joints) {
+      out += jc.outside_frames;
+      all += jc.frames - jc.undefined_frames;
+    }
+    return all ? double(out) / all : 0.0;
+  };
+  if (before && after) {
+    j["outside_share_source"] = share(*before);
+    j["outside_share_output"] = share(*after);
+    auto& per = j["outside_by_joint"] = nlohmann::json::object();
+    for (const auto& jc : after->joints) {
+      double src = 0;
+      for (const auto& b : before->joints)
+        if (b.joint == jc.joint) src = b.outside_share;
+      per[jc.joint] = {{"source", src}, {"output", jc.outside_share}};
+    }
+  }
+  j["solver_iterations"] = s.solver_iterations;
+  j["terminations"] = s.terminations;
+  j["feasibility_terms"] = s.feasibility_terms;
+  j["seconds_solve"] = s.seconds_solve;
+  j["seconds_total"] = s.seconds_total;
+  j["frames_per_second"] = s.seconds_solve > 0 ? s.frames / s.seconds_solve : 0.0;
+  j["ms_per_frame"] = s.frames ? 1000.0 * s.seconds_solve / s.frames : 0.0;
+  return j;
+}
+
+// Source and result stacked: the same frames, one filmstrip each.
+std::string side_by_side(const MotionFile& source, const RetargetResult& r, FrameRange range,
+                         const std::string& title_source, const std::string& title_result) {
+  FilmstripOptions fo;
+  fo.views = {FilmstripView::Front, FilmstripView::Side};
+  const std::vector<int> rows = evenly_spaced_frames(r.motion.frame_count, 8);
+  fo.frames = rows;
+  fo.title = title_result;
+  const Filmstrip b = draw_filmstrip(r.skeleton, r.motion, fo);
+  FilmstripOptions fs = fo;
+  fs.frames.clear();
+  for (int f : rows) fs.frames.push_back(range.begin + f * range.step);
+  fs.title = title_source;
+  const Filmstrip a = draw_filmstrip(source.skeleton, source.motion, fs);
+  const double w = std::max(a.width_px, b.width_px), h = a.height_px + b.height_px;
+  auto strip_decl = [](const std::string& svg) {
+    const auto p = svg.find("<svg");
+    return p == std::string::npos ? svg : svg.substr(p);
+  };
+  std::string out = fmt::format(
+      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" "
+      "height=\"{:.0f}\" viewBox=\"0 0 {:.0f} {:.0f}\">\n",
+      w, h, w, h);
+  std::string sa = strip_decl(a.svg), sb = strip_decl(b.svg);
+  out += "<g>" + sa + "</g>\n";
+  // Nested svg elements take x/y: put the result below the source.
+  const auto at = sb.find("<svg");
+  sb.insert(at + 4, fmt::format(" y=\"{:.0f}\"", a.height_px));
+  out += "<g>" + sb + "</g>\n</svg>\n";
+  return out;
+}
+
+void require_distinct(const std::string& in, const std::string& out) {
+  std::error_code ec;
+  if (std::filesystem::exists(out, ec) && std::filesystem::equivalent(in, out, ec))
+    throw Error("the output '" + out + "' is the input file: refusing to overwrite it");
+}
+
+int run_one(const RetargetArgs& a, const std::vector<std::string>& inputs, const std::string& output,
+            const RegionModel* model, const RegionPenaltyModel* fields, bool progress, std::string* summary_text) {
+  const MotionFile source = load_motion(inputs);
+  for (const auto& in : inputs) require_distinct(in, output);
+  RigProfile src_storage, tgt_storage;
+  RetargetOptions opt;
+  opt.source_profile = resolve_profile(a.source_map, src_storage);
+  opt.target_profile = resolve_profile(a.map, tgt_storage);
+  MotionFile target;
+  if (!a.target.empty()) {
+    target = load_motion({a.target});
+  } else {
+    const HumanoidMapping ms = map_humanoid(source.skeleton, opt.source_profile);
+    target.skeleton = scale_skeleton(source.skeleton, ms, parse_scale_spec(a.scale));
+    target.motion = source.motion;  // same channels: frame 0 serves when the rest pose is not standing
+    target.source = "scaled(" + a.scale + ")";
+    opt.target_profile = opt.source_profile;
+  }
+  const auto method = parse_retarget_method(a.method);
+  if (!method) throw Error("--method must be vt, ik or copy, not '" + a.method + "'");
+  opt.method = *method;
+  if (!a.weights.empty()) parse_weights(a.weights, opt.weights);
+  if (!a.frames.empty()) opt.frames = parse_frame_range(a.frames.c_str(), false);
+  if (a.hands != "relative" && a.hands != "absolute") throw Error("--hands must be relative or absolute");
+  opt.hands_absolute = a.hands == "absolute";
+  opt.contacts = !a.no_contacts;
+  opt.model = model;
+  opt.fields = fields;
+  std::unique_ptr<Progress> bar;
+  if (progress) {
+    bar = std::make_unique<Progress>("retarget " + std::filesystem::path(inputs.back()).filename().string(), 1);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  opt.progress = [&](int done, int total) {
+    if (!progress || !stderr_is_terminal() || (done % 50 != 0 && done != total)) return;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "\rretarget: %d/%d frames, %.0f frames/s", done, total, s > 0 ? done / s : 0.0);
+    if (done == total) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  };
+  RetargetResult r = retarget(source, target, opt);
+  BvhWriteOptions wo;
+  const std::string bvh = write_bvh(r.skeleton, r.motion, wo);
+  std::optional<CheckResult> before, after;
+  if (model) {
+    CheckOptions co;
+    co.profile = opt.source_profile;
+    MotionFile src_cut = source;
+    if (!a.frames.empty()) {
+      // Only the retargeted frames.
+      const FrameRange fr = resolve(opt.frames, source.motion.frame_count);
+      Motion m;
+      m.channel_count = source.motion.channel_count;
+      m.frame_time = source.motion.frame_time;
+      for (int f = fr.begin; f < fr.end; ++f) {
+        auto row = source.motion.frame(f);
+        m.values.insert(m.values.end(), row.begin(), row.end());
+        ++m.frame_count;
+      }
+      src_cut.motion = std::move(m);
+    }
+    before = check_motion(src_cut, *model, co);
+    MotionFile produced;
+    produced.skeleton = r.skeleton;
+    produced.motion = r.motion;
+    produced.source = output;
+    co.profile = opt.target_profile;
+    after = check_motion(produced, *model, co);
+  }
+  write_output(output, bvh);
+  const nlohmann::json j = summary_json(r, inputs.back(), output, before ? &*before : nullptr, after ? &*after : nullptr);
+  if (!a.summary.empty() && summary_text) *summary_text = j.dump(2) + "\n";
+  if (!a.filmstrip.empty()) {
+    const FrameRange fr = resolve(opt.frames, source.motion.frame_count);
+    write_output(a.filmstrip, side_by_side(source, r, fr, "source: " + inputs.back(), a.method + ": " + output));
+  }
+  // One line for people.
+  double drift = 0, speed = 0;
+  int n = 0;
+  for (const auto& c : r.summary.contacts)
+    if (c.runs) {
+      drift += c.drift_mean_l;
+      speed += c.speed_mean_h;
+      ++n;
+    }
+  std::cout << fmt::format("{} -> {}: {} frames, {} ({} -> {} profile), plant drift {:.4f} L, contact speed {:.4f} H/s",
+                           inputs.back(), output, r.summary.frames, r.summary.method, r.summary.source_profile,
+                           r.summary.target_profile, n ? drift / n : 0.0, n ? speed / n : 0.0);
+  if (before && after)
+    std::cout << fmt::format(", outside {:.2f}% -> {:.2f}%", 100 * j["outside_share_source"].get<double>(),
+                             100 * j["outside_share_output"].get<double>());
+  std::cout << fmt::format(", {:.0f} frames/s\n", j["frames_per_second"].get<double>());
+  return 0;
+}
+
+int run_retarget(const RetargetArgs& a) {
+  if (a.target.empty() == a.scale.empty()) throw Error("give either --target TARGET.bvh or --scale SPEC");
+  std::optional<RegionModel> model;
+  std::optional<RegionPenaltyModel> fields;
+  const bool wants_model = a.method == "vt" || !a.model.empty() || !a.summary.empty();
+  if (wants_model) model = load_model_or_default(a.model);
+  if (a.method == "vt") fields.emplace(*model);
+  // Several BVH sources with -o DIR: in parallel, a failing file reported and skipped.
+  const bool asf_pair = a.inputs.size() == 2 && (a.inputs[0].ends_with(".asf") || a.inputs[1].ends_with(".asf"));
+  if (a.inputs.size() == 1 || asf_pair) {
+    std::string summary;
+    run_one(a, a.inputs, a.output, model ? &*model : nullptr, fields ? &*fields : nullptr, true, &summary);
+    if (!a.summary.empty()) write_output(a.summary, summary);
+    return 0;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(a.output, ec);
+  if (!std::filesystem::is_directory(a.output)) throw Error("with several sources, -o must be a folder: " + a.output);
+  if (!a.summary.empty()) std::filesystem::create_directories(a.summary, ec);
+  const int jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> failed{0};
+  std::mutex io;
+  auto worker = [&] {
+    for (std::size_t i; (i = next++) < a.inputs.size();) {
+      const std::string& in = a.inputs[i];
+      const std::string stem = std::filesystem::path(in).stem().string();
+      const std::string out = (std::filesystem::path(a.output) / (stem + ".bvh")).string();
+      try {
+        std::string summary;
+        RetargetArgs one = a;
+        one.filmstrip.clear();
+        {
+          std::lock_guard lock(io);
+        }
+        run_one(one, {in}, out, model ? &*model : nullptr, fields ? &*fields : nullptr, false, &summary);
+        if (!a.summary.empty()) write_output((std::filesystem::path(a.summary) / (stem + ".json")).string(), summary);
+      } catch (const std::exception& e) {
+        std::lock_guard lock(io);
+        std::cerr << "error: " << in << ": " << e.what() << " (skipped)\n";
+        ++failed;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::min<int>(jobs, static_cast<int>(a.inputs.size())); ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  return failed ? 1 : 0;
+}
+
+void setup(CLI::App& app, Runner& run) {
+  app.description(
+      "Retarget a motion onto another body or rig and write Euler-angle BVH in the target's channel orders. "
+      "Bones are matched as world directions between joints of the same canonical name, so rest pose and local "
+      "axes do not matter; planted feet stay on one point on the floor; with --method vt (default) every joint is "
+      "kept inside its feasible region. SOURCE is BVH or SKELETON.asf MOTION.amc; several BVH sources with -o DIR "
+      "run in parallel (--jobs).");
+  auto a = std::make_shared<RetargetArgs>();
+  app.add_option("SOURCE", a->inputs, "source motion(s): FILE.bvh..., or SKELETON.asf MOTION.amc")->required();
+  app.add_option("-o,--output", a->output, "output BVH (a folder with several sources)")->required();
+  app.add_option("--target", a->target, "target body: a BVH whose hierarchy and offsets are used (its motion is ignored, "
+                                        "except frame 0 when its rest pose is not a posture)");
+  app.add_option("--scale", a->scale,
+                 "target body: the source scaled by segment, e.g. thigh=1.4,shin=0.8 (segments: thigh shin foot "
+                 "upperarm forearm hand spine neck head hips shoulders; groups legs arms all)");
+  app.add_option("--map", a->map, "target rig profile: a built-in name or a mapping file (JSON, see docs/notes/retarget.md)");
+  app.add_option("--source-map", a->source_map, "source rig profile: a built-in name or a mapping file");
+  app.add_option("--model", a->model, "region model (default: the shipped constraints/default-model.json)");
+  app.add_option("--method", a->method, "vt (default: everything), ik (no feasibility term) or copy (rotations copied)");
+  app.add_option("--summary", a->summary, "write a JSON summary (costs, contacts, outside shares, solver, speed)");
+  app.add_option("--frames", a->frames, "source frames A:B, half-open, 0-based");
+  app.add_option("--weights", a->weights,
+                 "term weights, e.g. contact=3000,feasibility=10 (pose contact floor root end_effector feasibility "
+                 "velocity acceleration root_velocity prior; defaults in docs/notes/retarget.md)");
+  app.add_option("--hands", a->hands, "relative (default: hands follow the pose) or absolute (hands at the source's "
+                                      "hand positions, scaled like the root)");
+  app.add_flag("--no-contacts", a->no_contacts, "do not plant feet");
+  app.add_option("--filmstrip", a->filmstrip, "also write an SVG filmstrip: source and result, one above the other");
+  app.add_option("--jobs", a->jobs, "parallel files with several sources (default: all cores)");
+  run = [a] { return run_retarget(*a); };
+}
+Register reg("retarget", setup);
+
+}  // namespace
+}  // namespace vtmotion::cli

@@ -35,7 +35,7 @@ struct RetargetWeights {
   double floor = 3000.0;        // foot joints and toe ends not below the floor, in H
   double root = 30.0;           // hips on the scaled source trajectory, in H
   double end_effector = 0.0;    // hands and head at scaled goals, in H (3000 with --hands absolute)
-  double feasibility = 10.0;    // region penalty per joint, radians outside
+  double feasibility = 100.0;   // region penalty per joint, radians outside
   double velocity = 2.0;        // change of a joint's correction from the previous frame, radians
   double acceleration = 1.0;    // second difference of the correction, radians
   double root_velocity = 100.0; // root step against the goal trajectory's step, in H
@@ -59,6 +59,8 @@ struct RetargetOptions {
   const RegionModel* model = nullptr;
   const RegionPenaltyModel* fields = nullptr;
   FeasibleRegionOptions region_options{};
+  // vt keeps joints this far inside their regions' borders (degrees), so `check` finds them inside.
+  double feasibility_margin_deg = 1.0;
   int max_iterations = 15;
   std::function<void(int done, int total)> progress;  // called from the solving thread
 };

@@ -129,9 +129,9 @@ struct PointGoalCost {
 // (0 above the floor, quadratic over the first 0.001 H below, then linear).
 struct FloorCost {
   FloorCost(const RetargetFrameRotations* rotations, PointModel point, PointBlocks blocks, Eigen::Vector3d up,
-            double floor, double weight, double body_height)
+            double floor, const double* weight, double body_height)
       : rotations_(rotations), point_(std::move(point)), blocks_(std::move(blocks)), up_(std::move(up)),
-        floor_(floor), sqrt_weight_(std::sqrt(weight)), height_(body_height) {}
+        floor_(floor), weight_(weight), height_(body_height) {}
   template <typename T>
   bool operator()(T const* const* params, T* residual) const {
     const auto x = retarget_detail::point(point_, *rotations_, params, blocks_.param_of_slot, blocks_.root_param);
@@ -140,11 +140,11 @@ struct FloorCost {
     T h(0);
     if (depth > T(soft)) h = depth - T(0.5 * soft);
     else if (depth > T(0)) h = depth * depth / T(2 * soft);
-    residual[0] = T(sqrt_weight_) * h;
+    residual[0] = T(std::sqrt(*weight_)) * h;
     return true;
   }
   static ceres::CostFunction* Create(const RetargetFrameRotations* rotations, const PointModel& point,
-                                     int slot_count, const Eigen::Vector3d& up, double floor, double weight,
+                                     int slot_count, const Eigen::Vector3d& up, double floor, const double* weight,
                                      double body_height, PointBlocks* blocks_out);
 
  private:
@@ -152,7 +152,9 @@ struct FloorCost {
   PointModel point_;
   PointBlocks blocks_;
   Eigen::Vector3d up_;
-  double floor_, sqrt_weight_, height_;
+  double floor_;
+  const double* weight_;
+  double height_;
 };
 
 // Feasibility: the region penalty of one joint (region_penalty_residual, with the model's calibration

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -416,30 +417,71 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
     contacts = detect_foot_contacts(names, types, pos, up, bs.body_height, source.motion.frame_time * range.step, skip,
                                     opt.contact_detection, &floor_s);
   }
-  // The target's contact level: the same low percentile of its initial foot heights, moved to the scaled
-  // source floor by one vertical offset of the whole motion (the feet's proportions differ between rigs).
+  // The floor under the soles: the low percentile of each frame's lowest foot point (foot joints and their
+  // End Sites), both sides pooled, as DOMAIN section 6 measures penetration; scaled like the root.
+  std::vector<PointModel> sole_points;  // target foot points (joints below the ankles and their End Sites)
   double floor_t = 0;
   {
-    double shift_sum = 0;
-    int shift_n = 0;
-    for (int type = 0; type < 2; ++type) {
-      std::vector<double> h;
-      for (const auto& fj : feet)
-        if (fj.type == type)
-          for (int i = 0; i < nf; ++i)
-            if (!skip[i]) h.push_back(eval_point(fj.point, initial[i], t0[i]).dot(up));
-      if (h.empty()) continue;
-      std::sort(h.begin(), h.end());
-      const double p = h[static_cast<std::size_t>(std::floor(opt.contact_detection.floor_percentile / 100.0 * (h.size() - 1)))];
-      shift_sum += ratio * floor_s[type] - p;
-      ++shift_n;
+    std::vector<double> soles;
+    for (const char* side : {"Left", "Right"}) {
+      const auto sa = ms.joint_of(std::string(side) + "Foot");
+      if (!sa) continue;
+      std::vector<int> sub;  // the source ankle and everything below it
+      for (int j = *sa; j < ss.joint_count(); ++j) {
+        int a = j;
+        while (a >= 0 && a != *sa) a = ss.parent(a);
+        if (a == *sa) sub.push_back(j);
+      }
+      for (int i = 0; i < nf; ++i) {
+        if (skip[i]) continue;
+        double lo = std::numeric_limits<double>::infinity();
+        for (int j : sub) {
+          lo = std::min(lo, src[i].position[j].dot(up));
+          for (const auto& e : ss.joint(j).end_sites) lo = std::min(lo, (src[i].position[j] + src[i].rotation[j] * e).dot(up));
+        }
+        soles.push_back(lo);
+      }
+      const auto ta = mt.joint_of(std::string(side) + "Foot");
+      if (!ta) continue;
+      for (int j = *ta; j < nt; ++j) {
+        int a = j;
+        while (a >= 0 && a != *ta) a = ts.parent(a);
+        if (a != *ta) continue;
+        sole_points.push_back(point_model(j, -1, nullptr));
+        for (const auto& e : ts.joint(j).end_sites) sole_points.push_back(point_model(j, -1, &e));
+      }
     }
-    const double shift = (opt.method != RetargetMethod::copy && shift_n) ? shift_sum / shift_n : 0.0;
+    std::sort(soles.begin(), soles.end());
+    if (!soles.empty()) {
+      const double pos = opt.contact_detection.floor_percentile / 100.0 * (soles.size() - 1);
+      const auto lo = static_cast<std::size_t>(std::floor(pos));
+      const auto hi = std::min(lo + 1, soles.size() - 1);
+      floor_t = ratio * (soles[lo] + (pos - lo) * (soles[hi] - soles[lo]));
+    }
+  }
+  // The target's contact level: the same low percentile of its initial foot heights (toes when both rigs
+  // have them, else ankles), moved to the scaled source level by one vertical offset of the whole motion
+  // (the feet's proportions differ between rigs).
+  {
+    int level_type = 0;
+    for (const auto& fj : feet) level_type = std::max(level_type, fj.type);
+    std::vector<double> h;
+    for (const auto& fj : feet)
+      if (fj.type == level_type)
+        for (int i = 0; i < nf; ++i)
+          if (!skip[i]) h.push_back(eval_point(fj.point, initial[i], t0[i]).dot(up));
+    double shift = 0;
+    if (!h.empty() && opt.contacts && opt.method != RetargetMethod::copy) {
+      std::sort(h.begin(), h.end());
+      const double pos = opt.contact_detection.floor_percentile / 100.0 * (h.size() - 1);
+      const auto lo = static_cast<std::size_t>(std::floor(pos));
+      const auto hi = std::min(lo + 1, h.size() - 1);
+      shift = ratio * floor_s[level_type] - (h[lo] + (pos - lo) * (h[hi] - h[lo]));
+    }
     for (int i = 0; i < nf; ++i) {
       root_goal[i] += shift * up;
       t0[i] += shift * up;
     }
-    floor_t = ratio * *std::min_element(floor_s.begin(), floor_s.end());
   }
   // Plants: per foot joint and frame, the goal and its weight share (1 in contact, fading outside).
   const double dt = source.motion.frame_time * range.step;
@@ -537,17 +579,12 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
       PointBlocks b;
       auto* cost = PointGoalCost::Create(&rot, feet[k].point, slot_count, &contact_goal[k], &contact_weight[k], H, &b);
       terms.push_back({"contact", problem.AddResidualBlock(cost, nullptr, blocks_of(b))});
-      auto* fc = FloorCost::Create(&rot, feet[k].point, slot_count, up, floor_t, opt.weights.floor, H, &b);
-      terms.push_back({"floor", problem.AddResidualBlock(fc, nullptr, blocks_of(b))});
     }
-    for (int j = 0; j < nt; ++j) {  // toe ends
-      const std::string& c = mt.canonical_of_joint[j];
-      if ((c == "LeftToeBase" || c == "RightToeBase") && !ts.joint(j).end_sites.empty()) {
-        PointBlocks b;
-        const PointModel p = point_model(j, -1, &ts.joint(j).end_sites[0]);
-        auto* fc = FloorCost::Create(&rot, p, slot_count, up, floor_t, opt.weights.floor, H, &b);
-        terms.push_back({"floor", problem.AddResidualBlock(fc, nullptr, blocks_of(b))});
-      }
+    double floor_weight = 0;
+    for (const PointModel& p : sole_points) {
+      PointBlocks b;
+      auto* fc = FloorCost::Create(&rot, p, slot_count, up, floor_t, &floor_weight, H, &b);
+      terms.push_back({"floor", problem.AddResidualBlock(fc, nullptr, blocks_of(b))});
     }
     // Root.
     Vec3 hips_goal = Vec3::Zero();
@@ -587,12 +624,26 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
       const auto refs = canonical_reference_joints(ts, mt);
       const bool calibrated = opt.model->calibration == kRestCalibrationName;
       RestCalibration cal;
-      if (calibrated) cal = rest_calibration(ts, mt, refs, target.motion.frame_count ? &target.motion : nullptr);
+      if (calibrated) {
+        // Calibrate as `check` will calibrate the output: from the rest pose when it is standing, else
+        // from the output's own frame 0 (here its initial solution), not from the target file's motion.
+        Motion first;
+        first.frame_count = 1;
+        first.channel_count = ts.channel_count();
+        first.frame_time = dt;
+        first.values.assign(out.values.begin(), out.values.begin() + ts.channel_count());
+        write_frame(0, initial[0], t0[0]);
+        first.values.assign(out.values.begin(), out.values.begin() + ts.channel_count());
+        std::fill(previous_euler.begin(), previous_euler.end(), std::nullopt);
+        cal = rest_calibration(ts, mt, refs, &first);
+      }
       for (std::size_t k = 0; k < refs.size(); ++k) {
         const std::string& name = mt.canonical_of_joint[refs[k].joint];
         auto field = fields->find(name);
         if (!field) continue;
-        const RegionPenaltyOptions po2 = calibrated ? calibrated_penalty_options(cal, k) : RegionPenaltyOptions{};
+        RegionPenaltyOptions base;
+        base.margin_deg = -opt.feasibility_margin_deg;
+        const RegionPenaltyOptions po2 = calibrated ? calibrated_penalty_options(cal, k, base) : base;
         // Lowest common ancestor of r3, r2, r1, v.
         const std::array<int, 4> pts = {refs[k].refs[2], refs[k].refs[1], refs[k].refs[0], refs[k].joint};
         auto ancestors = [&](int j) {
@@ -651,6 +702,7 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
         contact_goal[k] = plant[k][i];
       }
       hips_goal = root_goal[i];
+      floor_weight = (opt.contacts && !skip[i]) ? opt.weights.floor : 0.0;
       for (auto& e : effectors) e.goal = ratio * src[i].position[e.source];
       const bool linked = i > 0 && !skip[i] && !skip[i - 1];
       wv = linked ? opt.weights.velocity : 0.0;

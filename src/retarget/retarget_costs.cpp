@@ -44,7 +44,7 @@ ceres::CostFunction* PointGoalCost::Create(const RetargetFrameRotations* rotatio
 }
 
 ceres::CostFunction* FloorCost::Create(const RetargetFrameRotations* rotations, const PointModel& point,
-                                       int slot_count, const Eigen::Vector3d& up, double floor, double weight,
+                                       int slot_count, const Eigen::Vector3d& up, double floor, const double* weight,
                                        double body_height, PointBlocks* blocks_out) {
   PointBlocks blocks = point_blocks({&point}, slot_count);
   if (blocks_out) *blocks_out = blocks;

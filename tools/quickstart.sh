@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs what vtmotion needs, builds it in Release and runs the main job on the shipped examples:
-# describe a motion, check every example against the shipped feasible-region model, draw its heat maps
+# retarget a walk onto two shipped bodies, describe a motion, check every example against the shipped feasible-region model, draw its heat maps
 # with the walk's trajectory on top, and render a filmstrip. Results go to out/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,4 +16,10 @@ if $V --help | grep -q "check"; then
 fi
 if $V --help | grep -q " plot"; then $V plot constraints/default-model.json -o out/heatmaps --overlay examples/02_01.bvh; fi
 if $V --help | grep -q " render"; then $V render examples/02_01.bvh -o out/02_01_filmstrip.svg; fi
+# The main job: retarget a walk onto two other bodies (a child's proportions, another person's skeleton).
+for body in child cmu-subject-05; do
+  $V retarget examples/02_01.bvh --target examples/bodies/$body.bvh -o out/02_01_on_$body.bvh \
+    --summary out/02_01_on_$body.json --filmstrip out/02_01_on_$body.svg
+done
+echo "retargeted: out/02_01_on_child.bvh, out/02_01_on_cmu-subject-05.bvh (summaries .json, filmstrips .svg: source above, result below)"
 echo "outputs in out/ (open out/heatmaps/index.html in a browser)"

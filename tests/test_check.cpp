@@ -139,7 +139,11 @@ TEST(Check, OtherRigsThroughCanonicalNames) {
     const CheckResult natural = check_motion(m, shipped(), shipped_regions());
     EXPECT_EQ(natural.profile, c.profile);
     EXPECT_GE(natural.joints.size(), 16u);
-    const CheckResult random = check_motion(random_euler(m, 300, 3), shipped(), shipped_regions());
+    // Random frames on a skeleton that passed the humanoid test are no posture (Bandai's and CC_Base's
+    // rest poses are none either): checked without the test, as validate's random postures are.
+    CheckOptions untested;
+    untested.humanoid_test = false;
+    const CheckResult random = check_motion(random_euler(m, 300, 3), shipped(), shipped_regions(), untested);
     // Natural motion of another rig lies mostly inside the CMU regions of the buildable joints (head,
     // neck, limbs: references up their own chain). The verify-only joints (Spine, Spine1, UpLeg, Leg:
     // references across the pelvis) carry the rig's pelvis geometry and are shifted by up to ~50

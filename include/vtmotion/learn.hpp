@@ -115,6 +115,9 @@ struct CheckOptions {
   int worst = 5;                        // worst frames kept per joint
   FeasibleRegionOptions region;
   const RigProfile* profile = nullptr;  // force a profile; nullptr = the best built-in
+  // Without a profile, refuse a skeleton that fails the humanoid test (humanoid_test.hpp); false for
+  // motions made on a skeleton already tested (validate's random postures).
+  bool humanoid_test = true;
 };
 
 struct WorstFrame {
@@ -144,7 +147,8 @@ struct CheckResult {
   std::string calibration;  // how the angles were calibrated, for people ("rest pose, 10 of 18 joints")
 };
 
-// Throws Error when no joint of the model can be checked on this skeleton.
+// Throws Error when no joint of the model can be checked on this skeleton, or (no profile given) when
+// it fails the humanoid test.
 CheckResult check_motion(const MotionFile& motion, const RegionModel& model, const FeasibleRegions& regions,
                          const CheckOptions& options = {});
 CheckResult check_motion(const MotionFile& motion, const RegionModel& model, const CheckOptions& options = {});

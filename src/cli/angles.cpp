@@ -1,9 +1,12 @@
 // vtmotion angles FILE [-o OUT.csv] [--frames A:B] [--profile P] [--table T] [--canonical] [--calibrated]:
 // per-frame vector angle zeta and torsion angle omega of every analysed joint, as CSV.
 
+#include <iostream>
+
 #include "cli/arguments.hpp"
 #include "cli/common.hpp"
 #include "vtmotion/error.hpp"
+#include "vtmotion/humanoid_test.hpp"
 #include "vtmotion/rest_calibration.hpp"
 #include "vtmotion/vector_torsion.hpp"
 
@@ -21,7 +24,12 @@ int run_angles(const Options& o) {
   const MotionFile m = load_motion(o.inputs);
   const Skeleton& sk = m.skeleton;
   RigProfile storage;
-  const HumanoidMapping mapping = map_humanoid(sk, resolve_profile(o.profile, storage));
+  const RigProfile* profile = resolve_profile(o.profile, storage);
+  // The rule works on any skeleton; the canonical tables need a humanoid.
+  std::string refusal;
+  const HumanoidMapping mapping =
+      o.table == "rule" ? map_humanoid_if_tested(m, profile, refusal) : map_tested_humanoid(m, profile);
+  if (!refusal.empty()) std::cerr << "warning: " << refusal << " (joints get no canonical names)\n";
   const std::vector<ReferenceJoints> refs = reference_table(sk, mapping, o.table);
   FrameRange range;
   if (!o.frames.empty()) range = frame_range_argument(o.frames, true);

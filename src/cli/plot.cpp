@@ -12,6 +12,7 @@
 #include "vtmotion/rest_calibration.hpp"
 #include "vtmotion/heatmap.hpp"
 #include "vtmotion/humanoid.hpp"
+#include "vtmotion/humanoid_test.hpp"
 #include "vtmotion/region_model.hpp"
 #include "vtmotion/vector_torsion.hpp"
 
@@ -22,6 +23,7 @@ struct PlotArgs {
   std::string model;
   std::string output;
   std::vector<std::string> overlay;
+  std::string profile;  // of the overlay motion
   std::string joints;
   double mass = 0.995;
   double smoothing = FeasibleRegionOptions{}.smoothing_deg;
@@ -70,9 +72,10 @@ struct Overlay {
 };
 
 // Measured the way the model was learned (calibrated when the model is).
-Overlay overlay_angles(const std::vector<std::string>& inputs, const RegionModel& model) {
+Overlay overlay_angles(const std::vector<std::string>& inputs, const RegionModel& model, const std::string& profile) {
   const MotionFile m = load_motion(inputs);
-  const HumanoidMapping mapping = map_humanoid(m.skeleton);
+  RigProfile storage;
+  const HumanoidMapping mapping = map_tested_humanoid(m, resolve_profile(profile, storage));
   const std::vector<std::string> labels = joint_labels(m.skeleton, &mapping);
   MotionAngles a = motion_angles(m.skeleton, m.motion, analysed_joints(m.skeleton, mapping));
   if (!model.calibration.empty()) apply_rest_calibration(rest_calibration(m.skeleton, mapping, a.refs, &m.motion), a);
@@ -93,7 +96,7 @@ int run_plot(const PlotArgs& a) {
   const RegionModel model = a.model.empty() ? read_default_model() : read_region_model(a.model);
   const std::vector<const JointHistogram*> order = plot_order(model, a.joints);
   Overlay overlay;
-  if (!a.overlay.empty()) overlay = overlay_angles(a.overlay, model);
+  if (!a.overlay.empty()) overlay = overlay_angles(a.overlay, model, a.profile);
 
   const std::filesystem::path dir(a.output);
   std::error_code ec;
@@ -214,6 +217,7 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("-o,--output", a->output, "output folder (created; SVGs and index.html are replaced)")->required();
   app.add_option("--overlay", a->overlay, "draw this motion's (zeta, omega) trajectory on each plot (BVH, or ASF AMC)")
       ->expected(1, 2);
+  app.add_option("--profile", a->profile, "rig profile of the --overlay motion: built-in name or JSON file (default: detected)");
   app.add_option("--joints", a->joints, "only these joints, comma-separated (model names), in this order");
   app.add_option("--model-mass", a->mass, "share of the smoothed counts the feasible region keeps (default 0.995)")
       ->check(number_in(1e-9, 1.0));

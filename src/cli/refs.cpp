@@ -7,6 +7,7 @@
 
 #include "cli/common.hpp"
 #include "vtmotion/error.hpp"
+#include "vtmotion/humanoid_test.hpp"
 #include "vtmotion/vector_torsion.hpp"
 
 namespace vtmotion::cli {
@@ -16,7 +17,12 @@ int run_refs(const std::vector<std::string>& inputs, bool json, const std::strin
   const MotionFile m = load_motion(inputs);
   const Skeleton& sk = m.skeleton;
   RigProfile storage;
-  const HumanoidMapping mapping = map_humanoid(sk, resolve_profile(profile_arg, storage));
+  const RigProfile* profile = resolve_profile(profile_arg, storage);
+  // The rule works on any skeleton; the canonical tables need a humanoid.
+  std::string refusal;
+  const HumanoidMapping mapping =
+      table == "rule" ? map_humanoid_if_tested(m, profile, refusal) : map_tested_humanoid(m, profile);
+  if (!refusal.empty()) std::cerr << "warning: " << refusal << " (joints get no canonical names)\n";
   const std::vector<ReferenceJoints> refs = reference_table(sk, mapping, table);
   auto canon = [&](int j) { return mapping.canonical_of_joint[j]; };
   if (json) {

@@ -16,6 +16,7 @@
 
 #include "vtmotion/asf_amc.hpp"
 #include "vtmotion/error.hpp"
+#include "vtmotion/humanoid_test.hpp"
 #include "vtmotion/kinematics.hpp"
 #include "vtmotion/rest_calibration.hpp"
 
@@ -338,7 +339,7 @@ LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOpt
       rep.input = inputs[i].motion.string();
       try {
         const MotionFile m = load_motion_input(inputs[i]);
-        const HumanoidMapping mapping = map_humanoid(m.skeleton, options.profile);
+        const HumanoidMapping mapping = map_tested_humanoid(m, options.profile);
         rep.profile = mapping.profile;
         // add_motion_to_model checks everything before counting, so a failure leaves no partial counts.
         rep.frames = add_motion_to_model(model, m, mapping, options.all_joints);
@@ -412,7 +413,8 @@ CheckResult check_motion(const MotionFile& motion, const RegionModel& model, con
   if (motion.motion.channel_count != sk.channel_count())
     throw Error("motion has " + std::to_string(motion.motion.channel_count) + " channels, skeleton " +
                 std::to_string(sk.channel_count()));
-  const HumanoidMapping mapping = map_humanoid(sk, options.profile);
+  const HumanoidMapping mapping =
+      options.humanoid_test ? map_tested_humanoid(motion, options.profile) : map_humanoid(sk, options.profile);
   bool need_all = false;
   for (const auto& h : model.joints) need_all = need_all || !is_paper_joint(h.joint);
   const std::vector<ModelJoint> available = model_joints(sk, mapping, need_all);

@@ -108,7 +108,9 @@ ValidationReport validate_regions(const std::vector<MotionInput>& train, const s
   learn.threads = options.threads;
   LearnResult learned = learn_regions(train, learn);
   const RegionModel& model = learned.model;
-  if (model.joints.empty() || learned.files_ok == 0) throw Error("validate: nothing could be learned from the training motions");
+  if (model.joints.empty() || learned.files_ok == 0)
+    throw Error("validate: nothing could be learned from the training motions" +
+                (learned.failures.empty() ? std::string() : " (" + learned.failures[0].error + ")"));
   report.train_files = learned.files_ok;
   report.train_files_failed = learned.files_failed;
   report.train_frames = learned.frames;
@@ -201,6 +203,7 @@ ValidationReport validate_regions(const std::vector<MotionInput>& train, const s
       }
     }
     random.source = "random postures";
+    check_options.humanoid_test = false;  // the skeleton of a test motion that passed it; random frames are no posture
     const CheckResult check = check_motion(random, model, regions, check_options);
     accumulate(check, report.joints, false, report.random_body_frames, report.random_body_inside);
   }

@@ -50,7 +50,8 @@ struct RetargetOptions {
   FootContactOptions contact_detection;
   bool contacts = true;          // plant feet where the source plants them
   bool hands_absolute = false;   // hands at the source's hand positions (scaled like the root)
-  double contact_ramp_s = 0.1;   // the pull to a plant point fades in and out over this time outside the contact
+  double contact_fade_weight = 0.1;  // share of the contact weight at a run's boundary in that fade
+  double contact_ramp_s = 0.15;  // around a contact the foot's goal fades from the plant back to its own path over this time
   FrameRange frames{};           // source frames to retarget (the output has one frame per source frame)
   const RigProfile* source_profile = nullptr;
   const RigProfile* target_profile = nullptr;

@@ -143,10 +143,6 @@ std::string join(const std::vector<std::string>& v) {
 
 bool is_sided(const std::string& c) { return c.rfind("Left", 0) == 0 || c.rfind("Right", 0) == 0; }
 
-double smoothstep01(double x) {
-  x = std::clamp(x, 0.0, 1.0);
-  return x * x * (3 - 2 * x);
-}
 
 void check_finite(const MotionFile& m) {
   for (std::size_t i = 0; i < m.motion.values.size(); ++i)
@@ -488,21 +484,48 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
   const int ramp = std::max(1, static_cast<int>(std::lround(opt.contact_ramp_s / dt)));
   std::vector<std::vector<Vec3>> plant(feet.size(), std::vector<Vec3>(static_cast<std::size_t>(nf), Vec3::Zero()));
   std::vector<std::vector<double>> plant_share(feet.size(), std::vector<double>(static_cast<std::size_t>(nf), 0.0));
+  // During a run the goal is the plant point (the mean of the initial positions over the run); around it
+  // the goal is the initial trajectory plus the plant's offset at the run's boundary, faded out over
+  // `ramp` frames with a C2 step, so the foot leaves and reaches its plant without a jump.
+  auto fade = [](double x) {  // 1 at x = 0, 0 at x >= 1, C2
+    x = std::clamp(x, 0.0, 1.0);
+    return 1.0 - x * x * x * (x * (x * 6 - 15) + 10);
+  };
   if (opt.contacts && opt.method != RetargetMethod::copy) {
     for (std::size_t k = 0; k < feet.size(); ++k) {
-      for (const auto& run : contacts[k].runs) {
+      const auto& runs = contacts[k].runs;
+      std::vector<Vec3> start_offset(runs.size()), end_offset(runs.size());
+      for (std::size_t r = 0; r < runs.size(); ++r) {
+        const auto [b, e] = runs[r];
         Vec3 mean = Vec3::Zero();
-        for (int i = run.first; i < run.second; ++i) mean += eval_point(feet[k].point, initial[i], t0[i]);
-        mean /= (run.second - run.first);
-        for (int i = std::max(0, run.first - ramp); i < std::min(nf, run.second + ramp); ++i) {
-          if (skip[i]) continue;
-          double share = 1;
-          if (i < run.first) share = smoothstep01(1.0 - double(run.first - i) / (ramp + 1));
-          if (i >= run.second) share = smoothstep01(1.0 - double(i - run.second + 1) / (ramp + 1));
-          if (share > plant_share[k][i]) {
-            plant_share[k][i] = share;
-            plant[k][i] = mean;
+        for (int i = b; i < e; ++i) mean += eval_point(feet[k].point, initial[i], t0[i]);
+        mean /= (e - b);
+        for (int i = b; i < e; ++i) {
+          plant[k][i] = mean;
+          plant_share[k][i] = 1;
+        }
+        start_offset[r] = mean - eval_point(feet[k].point, initial[b], t0[b]);
+        end_offset[r] = mean - eval_point(feet[k].point, initial[e - 1], t0[e - 1]);
+      }
+      for (int i = 0; i < nf; ++i) {
+        if (plant_share[k][i] > 0 || skip[i]) continue;
+        Vec3 offset = Vec3::Zero();
+        double near = 0;
+        for (std::size_t r = 0; r < runs.size(); ++r) {
+          if (i >= runs[r].second && i < runs[r].second + ramp) {
+            const double w = fade(double(i - runs[r].second + 1) / (ramp + 1));
+            offset += w * end_offset[r];
+            near = std::max(near, w);
           }
+          if (i < runs[r].first && i >= runs[r].first - ramp) {
+            const double w = fade(double(runs[r].first - i) / (ramp + 1));
+            offset += w * start_offset[r];
+            near = std::max(near, w);
+          }
+        }
+        if (near > 0) {
+          plant[k][i] = eval_point(feet[k].point, initial[i], t0[i]) + offset;
+          plant_share[k][i] = opt.contact_fade_weight * near;
         }
       }
     }
@@ -571,6 +594,23 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
       terms.push_back({"pose", problem.AddResidualBlock(BoneDirectionCost::Create(&rot, k, slots[k].bone_a,
                                                                                   &dir_goal[k], &dir_weight[k]),
                                                         nullptr, delta[k].data())});
+    }
+    // Twist: each joint's frame keeps the initial solution's turn about its bone (the second direction of
+    // DOMAIN 4: hip line, shoulder line, the body axes carried by the source's rotation), so that contacts
+    // are met by bending, not by turning the pelvis or the chest. Leaves keep their whole orientation.
+    std::vector<std::array<Vec3, 2>> twist_goal(static_cast<std::size_t>(slot_count));
+    std::vector<std::array<Vec3, 2>> twist_axis(static_cast<std::size_t>(slot_count));
+    std::vector<double> twist_weight(static_cast<std::size_t>(slot_count), opt.weights.pose);
+    for (int k = 0; k < slot_count; ++k) {
+      const Vec3 b = slots[k].primary_child >= 0 ? Vec3(slots[k].bone_a.normalized()) : Vec3::UnitY();
+      const Vec3 helper = std::abs(b.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitZ();
+      twist_axis[k][0] = (helper - helper.dot(b) * b).normalized();
+      twist_axis[k][1] = b;
+      const int axes = slots[k].primary_child >= 0 ? 1 : 2;
+      for (int q = 0; q < axes; ++q)
+        terms.push_back({"pose", problem.AddResidualBlock(BoneDirectionCost::Create(&rot, k, twist_axis[k][q],
+                                                                                    &twist_goal[k][q], &twist_weight[k]),
+                                                          nullptr, delta[k].data())});
     }
     // Contacts and floor.
     std::vector<double> contact_weight(feet.size(), 0.0);
@@ -697,6 +737,8 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
         dir_goal[k] = source_dir[static_cast<std::size_t>(i) * slot_count + k];
         dir_weight[k] = dir_goal[k].squaredNorm() > 0 ? opt.weights.pose : 0.0;
       }
+      for (int k = 0; k < slot_count; ++k)
+        for (int q = 0; q < 2; ++q) twist_goal[k][q] = initial[i][k] * twist_axis[k][q];
       for (std::size_t k = 0; k < feet.size(); ++k) {
         contact_weight[k] = opt.weights.contact * plant_share[k][i];
         contact_goal[k] = plant[k][i];

@@ -213,9 +213,9 @@ MeasuredMotion measure_motion(MotionFile file, const MeasureOptions& options) {
 
   // Added frames before the motion: cgspeed's T-pose frame 0 (and, in cmu-mb/07_12, an all-zero rest frame
   // after it; iClone keeps them in three files). A leading frame is left out when it has the shape of a
-  // rest pose (upper arms within 40 degrees of horizontal, thighs within 40 degrees of vertical: subject 49's T-pose has them at 33 and 26) and the
-  // step to the next frame (largest joint displacement) is above 0.1 H and above 5 times the median step
-  // of the frames after it. At most kMaxAddedFrames.
+  // rest pose (upper arms within 40 degrees of horizontal, thighs within 40 degrees of vertical: subject
+  // 49's T-pose has them at 33 and 26) and the step to the next frame (largest joint displacement) is
+  // above 0.1 H and above 5 times the median step of the frames after it. At most kMaxAddedFrames.
   constexpr int kMaxAddedFrames = 2;
   if (options.detect_tpose) {
     std::vector<int> joints{m.hips};

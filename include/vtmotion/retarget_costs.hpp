@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "vtmotion/region_penalty.hpp"
@@ -38,7 +39,30 @@ struct RetargetFrameRotations {
   std::vector<Eigen::Matrix3d> initial_world_from_joint;
 };
 
+// The blocks a point depends on: t first when used, then one block per distinct slot.
+struct PointBlocks {
+  int root_param = -1;
+  std::vector<int> slots;          // parameter k (after t) is the block of slots[k]
+  std::vector<int> param_of_slot;  // slot -> parameter index, -1 if unused (size = slot count)
+};
+PointBlocks point_blocks(const std::vector<const PointModel*>& points, int slot_count);
+
 namespace retarget_detail {
+// The parameters' values without derivatives (up to 16 blocks of 3), for cheap checks before a Jet
+// evaluation: a term that is exactly 0 with a zero gradient at this point is returned as such.
+struct ScalarParams {
+  std::array<std::array<double, 3>, 16> values{};
+  std::array<const double*, 16> pointers{};
+  template <typename T>
+  ScalarParams(T const* const* params, std::size_t count) {
+    for (std::size_t b = 0; b < count && b < 16; ++b) {
+      for (int i = 0; i < 3; ++i) values[b][i] = penalty_detail::scalar_part(params[b][i]);
+      pointers[b] = values[b].data();
+    }
+  }
+  const double* const* get() const { return pointers.data(); }
+};
+inline std::size_t block_count(const PointBlocks& b) { return b.slots.size() + (b.root_param >= 0 ? 1 : 0); }
 // x = fixed (+ t) + sum_k R(delta_k) W0_k a_k; params[0] is t when uses_root, then the terms' blocks in
 // order of `blocks` (slot -> parameter index).
 template <typename T>
@@ -89,13 +113,7 @@ struct BoneDirectionCost {
   const double* weight_;
 };
 
-// The blocks a point depends on: t first when used, then one block per distinct slot.
-struct PointBlocks {
-  int root_param = -1;
-  std::vector<int> slots;          // parameter k (after t) is the block of slots[k]
-  std::vector<int> param_of_slot;  // slot -> parameter index, -1 if unused (size = slot count)
-};
-PointBlocks point_blocks(const std::vector<const PointModel*>& points, int slot_count);
+
 
 // Contacts, root and end effectors: a point at a goal. Residual (3, in body heights H):
 // sqrt(w) * (x - goal) / H.
@@ -106,6 +124,10 @@ struct PointGoalCost {
         inv_height_(1.0 / body_height) {}
   template <typename T>
   bool operator()(T const* const* params, T* residual) const {
+    if (*weight_ == 0.0) {  // an inactive contact: exactly 0, no derivative
+      for (int i = 0; i < 3; ++i) residual[i] = T(0);
+      return true;
+    }
     const auto x = retarget_detail::point(point_, *rotations_, params, blocks_.param_of_slot, blocks_.root_param);
     const T s(std::sqrt(*weight_) * inv_height_);
     for (int i = 0; i < 3; ++i) residual[i] = s * (x[i] - T((*goal_)[i]));
@@ -134,6 +156,19 @@ struct FloorCost {
         floor_(floor), weight_(weight), height_(body_height) {}
   template <typename T>
   bool operator()(T const* const* params, T* residual) const {
+    if constexpr (!std::is_same_v<T, double>) {  // above the floor: 0 with a zero gradient
+      const retarget_detail::ScalarParams p(params, retarget_detail::block_count(blocks_));
+      double r = 0;
+      (*this)(p.get(), &r);
+      if (r == 0.0) {
+        residual[0] = T(0);
+        return true;
+      }
+    }
+    if (*weight_ == 0.0) {
+      residual[0] = T(0);
+      return true;
+    }
     const auto x = retarget_detail::point(point_, *rotations_, params, blocks_.param_of_slot, blocks_.root_param);
     const T depth = (T(floor_) - x.dot(up_.cast<T>())) / T(height_);
     const double soft = 1e-3;
@@ -169,6 +204,15 @@ struct FeasibilityCost {
   template <typename T>
   bool operator()(T const* const* params, T* residual) const {
     using retarget_detail::point;
+    if constexpr (!std::is_same_v<T, double>) {  // inside the region (plus margin): 0 with a zero gradient
+      const retarget_detail::ScalarParams p(params, retarget_detail::block_count(blocks_));
+      double r = 0;
+      (*this)(p.get(), &r);
+      if (r == 0.0) {
+        residual[0] = T(0);
+        return true;
+      }
+    }
     const auto x_r3 = point(points_[0], *rotations_, params, blocks_.param_of_slot, blocks_.root_param);
     const auto x_r2 = point(points_[1], *rotations_, params, blocks_.param_of_slot, blocks_.root_param);
     const auto x_r1 = point(points_[2], *rotations_, params, blocks_.param_of_slot, blocks_.root_param);

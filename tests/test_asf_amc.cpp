@@ -9,6 +9,7 @@
 #include <string>
 #include <unistd.h>
 
+#include "test_data.hpp"
 #include "vtmotion/asf_amc.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/kinematics.hpp"
@@ -387,7 +388,7 @@ TEST(AsfAmcErrors, AmcStretchDofUnsupported) {
 
 // Truncations and byte flips of a real file must give a skeleton or a ParseError, never a crash.
 TEST(AsfAmcErrors, TruncatedAndMutatedFilesNeverCrash) {
-  const fs::path dir = fs::path(shared_dir()) / "data/cmu-asfamc";
+  const fs::path dir = testing_data::data_folder("cmu-asfamc");  // tests/data holds 02.asf and 02_01.amc
   if (!fs::exists(dir / "02.asf")) GTEST_SKIP() << "needs " << dir << " (shared data absent)";
   const std::string asf = read_text_file(dir / "02.asf");
   const std::string amc = read_text_file(dir / "02_01.amc").substr(0, 4000);
@@ -518,17 +519,17 @@ Parity compare_with_bvh(const MotionFile& ours, const MotionFile& ref) {
 }  // namespace
 
 TEST(AsfAmcParity, CmuMotionBuilderBvh) {
-  const fs::path asfamc = fs::path(shared_dir()) / "data/cmu-asfamc";
-  const fs::path mb = fs::path(shared_dir()) / "data/cmu-mb";
-  if (!fs::exists(asfamc / "02.asf") || !fs::exists(mb / "02_01.bvh"))
-    GTEST_SKIP() << "needs " << asfamc << " and " << mb << " (shared data absent)";
+  // Without ../shared: 02.asf and 02_01.amc from tests/data, 02_01.bvh from examples/ (identical copies).
+  const fs::path asfamc = testing_data::data_folder("cmu-asfamc");
+  if (!fs::exists(asfamc / "02.asf") || !fs::exists(testing_data::data_file("cmu-mb/02_01.bvh")))
+    GTEST_SKIP() << "needs " << asfamc << " and cmu-mb/02_01.bvh (shared data absent)";
   const char* pairs[][2] = {{"02", "02_01"}, {"02", "02_02"}, {"02", "02_03"}, {"02", "02_04"},
                             {"02", "02_05"}, {"49", "49_18"}, {"49", "49_19"}, {"49", "49_20"}};
   int compared = 0;
   for (const auto& [subject, trial] : pairs) {
     const fs::path asf = asfamc / (std::string(subject) + ".asf");
     const fs::path amc = asfamc / (std::string(trial) + ".amc");
-    const fs::path bvh = mb / (std::string(trial) + ".bvh");
+    const fs::path bvh = testing_data::data_file("cmu-mb/" + std::string(trial) + ".bvh");
     if (!fs::exists(asf) || !fs::exists(amc) || !fs::exists(bvh)) continue;
     SCOPED_TRACE(trial);
     const MotionFile ours = read_asf_amc(asf, amc);
@@ -545,12 +546,12 @@ TEST(AsfAmcParity, CmuMotionBuilderBvh) {
                 p.max_direction_error, p.directions);
     ++compared;
   }
-  EXPECT_EQ(compared, 8);
+  EXPECT_EQ(compared, testing_data::have_shared_data() ? 8 : 1);
 }
 
 // The BVH we write from an ASF/AMC re-reads to the same positions (via the library and via the CLI).
 TEST(AsfAmcParity, ConvertedBvhRereadsToSamePositions) {
-  const fs::path asfamc = fs::path(shared_dir()) / "data/cmu-asfamc";
+  const fs::path asfamc = testing_data::data_folder("cmu-asfamc");
   if (!fs::exists(asfamc / "02.asf")) GTEST_SKIP() << "needs " << asfamc << " (shared data absent)";
   const MotionFile ours = read_asf_amc(asfamc / "02.asf", asfamc / "02_01.amc");
   const fs::path out = fs::temp_directory_path() / ("vtmotion_asf_test_" + std::to_string(::getpid()) + ".bvh");

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <random>
 
+#include "test_data.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/kinematics.hpp"
 
@@ -328,7 +329,7 @@ std::pair<int, int> line_col(const std::string& text, size_t p) {
 }
 
 TEST(BvhBadInput, RealFileCut) {
-  const fs::path f = shared_file("cmu-mb/02_01.bvh");
+  const fs::path f = testing_data::data_file("cmu-mb/02_01.bvh");  // or examples/02_01.bvh, identical
   if (!fs::exists(f)) GTEST_SKIP() << "shared data absent: " << f;
   const std::string text = read_text_file(f);
   const MotionFile full = parse_bvh(text, "bad.bvh");
@@ -361,7 +362,8 @@ TEST(BvhBadInput, RealFileCut) {
 
 TEST(BvhBadInput, RandomMutationsOnlyEverThrowParseError) {
   fs::path f = shared_file("other-rigs/test_freebvh.bvh");
-  if (!fs::exists(f)) GTEST_SKIP() << "shared data absent: " << f;
+  // Without ../shared: the project's synthetic Mixamo-style rig (tests/data/synthetic).
+  if (!fs::exists(f)) f = testing_data::synthetic_file("mixamo_02_01.bvh");
   const std::string text = read_text_file(f);
   const size_t hierarchy_end = text.find("MOTION");
   std::mt19937 rng(2024);

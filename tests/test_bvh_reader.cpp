@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "test_data.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/kinematics.hpp"
 
@@ -222,7 +223,7 @@ std::vector<fs::path> shared_bvh_files() {
   std::vector<fs::path> out;
   const fs::path root = fs::path(VTMOTION_SHARED_DIR) / "data";
   std::error_code ec;
-  if (!fs::is_directory(root, ec)) return out;
+  if (!fs::is_directory(root, ec)) return testing_data::project_bvh_files();  // no ../shared: the project's files
   for (const auto& e : fs::recursive_directory_iterator(root))
     if (e.is_regular_file() && e.path().extension() == ".bvh") out.push_back(e.path());
   std::sort(out.begin(), out.end());
@@ -267,7 +268,8 @@ RowCount count_rows(const std::string& text) {
 TEST(BvhReader, EverySharedFileLoads) {
   const auto files = shared_bvh_files();
   if (files.empty()) GTEST_SKIP() << "no BVH files under " << VTMOTION_SHARED_DIR << "/data (shared folder absent)";
-  EXPECT_GE(files.size(), 100u);
+  const bool shared = testing_data::have_shared_data();
+  EXPECT_GE(files.size(), shared ? 100u : 8u);  // the project's: 4 examples, 4 synthetic rigs
   long long frames = 0;
   for (const auto& f : files) {
     SCOPED_TRACE(f.string());
@@ -291,7 +293,7 @@ TEST(BvhReader, EverySharedFileLoads) {
     for (const auto& p : ws.world_position) ASSERT_TRUE(p.allFinite());
     frames += m.motion.frame_count;
   }
-  EXPECT_GT(frames, 58000);
+  EXPECT_GT(frames, shared ? 58000 : 1900);  // examples 1,437 frames, synthetic rigs 4 x 120
 }
 
 TEST(BvhReader, SharedFileFacts) {

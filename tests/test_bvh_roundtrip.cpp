@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "test_data.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/kinematics.hpp"
 
@@ -189,7 +190,7 @@ std::vector<fs::path> shared_bvh_files() {
   std::vector<fs::path> out;
   const fs::path root = fs::path(VTMOTION_SHARED_DIR) / "data";
   std::error_code ec;
-  if (!fs::is_directory(root, ec)) return out;
+  if (!fs::is_directory(root, ec)) return testing_data::project_bvh_files();  // no ../shared: the project's files
   for (const auto& e : fs::recursive_directory_iterator(root))
     if (e.is_regular_file() && e.path().extension() == ".bvh") out.push_back(e.path());
   std::sort(out.begin(), out.end());

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "test_data.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/learn.hpp"
 
@@ -124,18 +125,26 @@ TEST(Check, RandomEulerAnglesAreMostlyOutside) {
 
 TEST(Check, OtherRigsThroughCanonicalNames) {
   ASSERT_TRUE(fs::exists(kShippedModel));
-  if (!fs::exists(kShared / "data")) GTEST_SKIP() << "shared data not found at " << kShared;
   struct Case {
     const char* file;
     const char* profile;
   };
+  // The shared rigs when ../shared is present; always the project's synthetic rigs (the 02_01 walk
+  // under Mixamo, CC_Base, Daz and Bandai Namco conventions, tests/data/synthetic).
   const Case cases[] = {{"bandai-namco/dataset-1_walk_normal_001.bvh", "bandai-namco"},
                         {"cmu-ccbase/002_01.bvh", "cc-base"},
                         {"other-rigs/Malcolm_Gangnam-Style.bvh", "mixamo"},
-                        {"cmu-daz/02_03.bvh", "cmu-daz"}};
+                        {"cmu-daz/02_03.bvh", "cmu-daz"},
+                        {"synthetic/mixamo_02_01.bvh", "mixamo"},
+                        {"synthetic/ccbase_02_01.bvh", "cc-base"},
+                        {"synthetic/daz_02_01.bvh", "cmu-daz"},
+                        {"synthetic/bandai_02_01.bvh", "generic"}};
   for (const auto& c : cases) {
     SCOPED_TRACE(c.file);
-    const MotionFile m = read_bvh(kShared / "data" / c.file);
+    const std::string rel = c.file;
+    const fs::path path = rel.rfind("synthetic/", 0) == 0 ? testing_data::synthetic_file(rel.substr(10)) : kShared / "data" / rel;
+    if (!fs::exists(kShared / "data") && rel.rfind("synthetic/", 0) != 0) continue;
+    const MotionFile m = read_bvh(path);
     const CheckResult natural = check_motion(m, shipped(), shipped_regions());
     EXPECT_EQ(natural.profile, c.profile);
     EXPECT_GE(natural.joints.size(), 16u);

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "test_data.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/kinematics.hpp"
 
@@ -120,7 +121,7 @@ TEST_F(Cli, InfoJson) {
 }
 
 TEST_F(Cli, InfoJsonOnARealFile) {
-  const fs::path f = fs::path(VTMOTION_SHARED_DIR) / "data/cmu-mb/02_01.bvh";
+  const fs::path f = testing_data::data_file("cmu-mb/02_01.bvh");  // or examples/02_01.bvh, identical
   if (!fs::exists(f)) GTEST_SKIP() << "shared data absent: " << f;
   const Result r = run("info --json " + quote(f.string()));
   ASSERT_EQ(r.status, 0) << r.err;

@@ -34,6 +34,7 @@
 #include <utility>
 #include <vector>
 
+#include "test_data.hpp"
 #include "vtmotion/asf_amc.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/kinematics.hpp"
@@ -260,12 +261,16 @@ std::vector<Fixture> read_manifest() {
 }
 
 TEST(ClientsBlenderFixture, OurKinematicsMatchesBlendersImporter) {
-  REQUIRE_SHARED();
   const std::vector<Fixture> fixtures = read_manifest();
   ASSERT_GE(fixtures.size(), 4u) << "tests/fixtures/blender/fixtures.txt missing or short";
+  // Without ../shared, the fixtures whose source the project carries (cmu-mb/02_01.bvh: examples/).
+  int compared = 0;
   for (const Fixture& fx : fixtures) {
     SCOPED_TRACE(fx.csv);
-    const MotionFile m = vtmotion::read_bvh(kShared / "data" / fx.source);
+    const fs::path source = vtmotion::testing_data::data_file(fx.source);
+    if (!fs::exists(kShared / "data") && !fs::exists(source)) continue;
+    ++compared;
+    const MotionFile m = vtmotion::read_bvh(source);
     ASSERT_LE(fx.end, m.motion.frame_count);
     const Positions client = read_probe_csv(kFixtures / fx.csv);
     const Positions ours = our_positions(m, joint_names(m.skeleton), fx.begin, fx.end, fx.end_sites, false);
@@ -276,6 +281,7 @@ TEST(ClientsBlenderFixture, OurKinematicsMatchesBlendersImporter) {
                      "Blender " + std::string(fx.quaternion ? "QUATERNION" : "NATIVE") + " " + fx.source + " frames " +
                          std::to_string(fx.begin) + ":" + std::to_string(fx.end));
   }
+  if (compared == 0) GTEST_SKIP() << "no fixture source found (shared data absent)";
 }
 
 // The NATIVE fixture is the window around the largest Blender NATIVE error on that file (Hand_R,

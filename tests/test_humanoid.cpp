@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "test_data.hpp"
 #include "vtmotion/asf_amc.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/error.hpp"
@@ -13,7 +14,11 @@ using namespace vtmotion;
 
 namespace {
 
-std::filesystem::path shared(const std::string& rel) { return std::filesystem::path(VTMOTION_SHARED_DIR) / rel; }
+// Shared files, or the project's identical copies of some of them when ../shared is absent (test_data.hpp).
+std::filesystem::path shared(const std::string& rel) {
+  if (rel.rfind("synthetic/", 0) == 0) return testing_data::synthetic_file(rel.substr(10));
+  return rel.rfind("data/", 0) == 0 ? testing_data::data_file(rel.substr(5)) : std::filesystem::path(VTMOTION_SHARED_DIR) / rel;
+}
 
 std::string mapped_name(const MotionFile& m, const HumanoidMapping& map, const std::string& canonical) {
   const auto j = map.joint_of(canonical);
@@ -59,6 +64,21 @@ const std::vector<RigCase>& rig_cases() {
        {{"Spine1", "Chest2"}, {"Spine", "Chest"}, {"LeftShoulder", "LeftCollar"}, {"LeftArm", "LeftShoulder"},
         {"LeftForeArm", "LeftElbow"}, {"LeftHand", "LeftWrist"}, {"RightUpLeg", "RightHip"}, {"RightLeg", "RightKnee"},
         {"RightFoot", "RightAnkle"}, {"Neck", "Neck"}, {"Head", "Head"}}},
+      // The project's synthetic rigs (tests/data/synthetic: 02_01 under other names, axes and units).
+      {"synthetic/mixamo_02_01.bvh", "mixamo", 18,
+       {{"Spine", "mixamorig:Spine1"}, {"Spine1", "mixamorig:Spine2"}, {"Neck", "mixamorig:Neck1"},
+        {"LeftShoulder", "mixamorig:LeftShoulder"}, {"RightToeBase", "mixamorig:RightToeBase"}}},
+      {"synthetic/ccbase_02_01.bvh", "cc-base", 18,
+       {{"Hips", "CC_Base_Hip"}, {"Spine", "CC_Base_Spine01"}, {"Spine1", "CC_Base_Spine02"},
+        {"Neck", "CC_Base_NeckTwist02"}, {"LeftArm", "CC_Base_L_Upperarm"}, {"RightLeg", "CC_Base_R_Calf"}}},
+      {"synthetic/daz_02_01.bvh", "cmu-daz", 18,
+       {{"Spine", "abdomen"}, {"Spine1", "chest"}, {"Neck", "neck"}, {"LeftArm", "lShldr"}, {"LeftShoulder", "lCollar"},
+        {"RightLeg", "rShin"}, {"LeftToeBase", "lToe"}}},
+      // Every joint has position channels, so none is zero-length and the structural mapping (which maps
+      // more joints than the bandai-namco profile: LowerBack, LowerNeck) wins, with the same paper joints.
+      {"synthetic/bandai_02_01.bvh", "generic", 18,
+       {{"Spine1", "Chest"}, {"Neck", "Neck"}, {"LeftArm", "UpperArm_L"}, {"RightForeArm", "LowerArm_R"},
+        {"LeftUpLeg", "UpperLeg_L"}, {"RightToeBase", "Toes_R"}}},
   };
   return cases;
 }
@@ -117,8 +137,9 @@ TEST(Humanoid, EverySharedRigMapsThePaperJoints) {
       }
     ++checked;
   }
-  if (checked == 0) GTEST_SKIP() << "no shared data";
-  EXPECT_EQ(checked, static_cast<int>(rig_cases().size()));
+  // Without ../shared: the synthetic rigs and the project's copies of shared files (test_data.hpp).
+  if (testing_data::have_shared_data()) EXPECT_EQ(checked, static_cast<int>(rig_cases().size()));
+  EXPECT_GE(checked, 5);
 }
 
 TEST(Humanoid, AllCcBaseAndBandaiFilesMapCompletely) {

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <algorithm>
 
+#include "test_data.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/error.hpp"
 #include "vtmotion/vector_torsion.hpp"
@@ -17,7 +18,10 @@ using namespace vtmotion;
 
 namespace {
 
-std::filesystem::path shared(const std::string& rel) { return std::filesystem::path(VTMOTION_SHARED_DIR) / rel; }
+// Shared files, or the project's identical copies of some of them when ../shared is absent (test_data.hpp).
+std::filesystem::path shared(const std::string& rel) {
+  return rel.rfind("data/", 0) == 0 ? testing_data::data_file(rel.substr(5)) : std::filesystem::path(VTMOTION_SHARED_DIR) / rel;
+}
 
 #define REQUIRE_SHARED(path)                                                              \
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << (path)
@@ -91,7 +95,8 @@ TEST(ReferenceJoints, TableIOnCmuMotionBuilder) {
 TEST(ReferenceJoints, TableIOnOtherCmuSubjects) {
   // Every cmu-mb file shares the skeleton layout; check a few subjects, and Xia (CMU skeleton).
   int checked = 0;
-  for (const char* f : {"data/cmu-mb/05_01.bvh", "data/cmu-mb/49_02.bvh", "data/other-rigs/Xia_normal.bvh"}) {
+  // 05_03 (subject 05) is also in examples/, so this runs without ../shared.
+  for (const char* f : {"data/cmu-mb/05_01.bvh", "data/cmu-mb/49_02.bvh", "data/other-rigs/Xia_normal.bvh", "data/cmu-mb/05_03.bvh"}) {
     if (!std::filesystem::exists(shared(f))) continue;
     SCOPED_TRACE(f);
     expect_table_i(read_bvh(shared(f)));

@@ -12,6 +12,7 @@
 #include <memory>
 #include <random>
 
+#include "test_data.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/kinematics.hpp"
 #include "vtmotion/learn.hpp"
@@ -463,7 +464,7 @@ std::filesystem::path shared_dir() { return VTMOTION_SHARED_DIR; }
 }  // namespace
 
 TEST(RegionPenalty, GradientCheckerOnRealPosturesAcrossTheBorder) {
-  const auto file = shared_dir() / "data/cmu-mb/02_01.bvh";
+  const auto file = testing_data::data_file("cmu-mb/02_01.bvh");  // or examples/02_01.bvh, identical
   if (!std::filesystem::exists(file)) GTEST_SKIP() << "shared data not found: " << file;
   const MotionFile m = read_bvh(file);
   const Skeleton& sk = m.skeleton;

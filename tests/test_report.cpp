@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "test_data.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/error.hpp"
 #include "vtmotion/filmstrip.hpp"
@@ -371,7 +372,7 @@ TEST(ReportFilmstrip, RejectsBadRequests) {
 }
 
 TEST(ReportFilmstrip, CmuWalkHasOneLinePerBonePerFigure) {
-  const std::filesystem::path file = std::filesystem::path(VTMOTION_SHARED_DIR) / "data/cmu-mb/02_01.bvh";
+  const std::filesystem::path file = testing_data::data_file("cmu-mb/02_01.bvh");  // or examples/, identical
   if (!std::filesystem::exists(file)) GTEST_SKIP() << "shared data not found: " << file;
   const MotionFile m = read_bvh(file);
   const Filmstrip f = draw_filmstrip(m.skeleton, m.motion, {});
@@ -758,7 +759,7 @@ TEST_F(ReportCli, PlotWritesOneHeatMapPerJointAndAnIndexInPaperOrder) {
 }
 
 TEST_F(ReportCli, PlotOverlaysAMotionsTrajectory) {
-  const fs::path bvh = fs::path(VTMOTION_SHARED_DIR) / "data/cmu-mb/02_01.bvh";
+  const fs::path bvh = testing_data::data_file("cmu-mb/02_01.bvh");  // or examples/02_01.bvh, identical
   if (!fs::exists(bvh)) GTEST_SKIP() << "shared data not found: " << bvh;
   const fs::path model = dir_ / "model.json";
   write_region_model(hand_made_model(), model);

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "test_data.hpp"
 #include "vtmotion/asf_amc.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/kinematics.hpp"
@@ -195,7 +196,7 @@ TEST(RestCalibration, LimbFramesAreLeftAloneAndNearCollinearSpineFramesShiftZeta
 }
 
 TEST(RestCalibration, CanonicalRigIsTheIdentity) {
-  const auto file = shared_dir() / "data/cmu-mb/02_01.bvh";
+  const auto file = testing_data::data_file("cmu-mb/02_01.bvh");  // or examples/02_01.bvh, identical
   if (!std::filesystem::exists(file)) GTEST_SKIP() << "shared data not found: " << file;
   const MotionFile m = read_bvh(file);
   const HumanoidMapping mapping = map_humanoid(m.skeleton);
@@ -235,8 +236,10 @@ TEST(RestCalibration, RestPoseThatIsNotAPostureFallsBackToFrameZero) {
   EXPECT_NE(c.reason.find("so does frame 0"), std::string::npos) << c.reason;
   EXPECT_EQ(c.calibrated_count(), 0);
 
-  const auto bandai = shared_dir() / "data/bandai-namco/dataset-1_bow_proud_001.bvh";
-  if (!std::filesystem::exists(bandai)) GTEST_SKIP() << "shared data not found: " << bandai;
+  // A Bandai Namco file, or without ../shared the synthetic rig of the same style (every OFFSET along X,
+  // the real translations in position channels: no posture at rest; tests/data/synthetic).
+  auto bandai = shared_dir() / "data/bandai-namco/dataset-1_bow_proud_001.bvh";
+  if (!std::filesystem::exists(bandai)) bandai = testing_data::synthetic_file("bandai_02_01.bvh");
   const MotionFile b = read_bvh(bandai);
   const HumanoidMapping bm = map_humanoid(b.skeleton);
   const RestCalibration cb = rest_calibration(b.skeleton, bm, canonical_reference_joints(b.skeleton, bm), &b.motion);
@@ -332,11 +335,11 @@ TEST(RestCalibration, CheckThroughCanonicalNamesOnOtherRigs) {
 TEST(RestCalibration, AsfAndMotionBuilderConversionsOfOneTrialAgree) {
   // The MotionBuilder BVH drops the ASF's thorax, so the raw upper-body angles of the same capture
   // differ by about 25 degrees; calibrated, the mean zeta of every joint on both files should agree.
-  const auto mb = shared_dir() / "data/cmu-mb/02_01.bvh";
-  const auto asf = shared_dir() / "data/cmu-asfamc/02.asf";
+  const auto mb = testing_data::data_file("cmu-mb/02_01.bvh");  // identical copies in examples/ and tests/data
+  const auto asf = testing_data::data_file("cmu-asfamc/02.asf");
   if (!std::filesystem::exists(mb) || !std::filesystem::exists(asf)) GTEST_SKIP() << "shared data not found: " << mb;
   const MotionFile a = read_bvh(mb);
-  const MotionFile b = read_asf_amc(asf, shared_dir() / "data/cmu-asfamc/02_01.amc");
+  const MotionFile b = read_asf_amc(asf, testing_data::data_file("cmu-asfamc/02_01.amc"));
   auto means = [](const MotionFile& m, bool calibrate, int first_frame) {
     const HumanoidMapping mapping = map_humanoid(m.skeleton);
     MotionAngles g = motion_angles(m.skeleton, m.motion, canonical_reference_joints(m.skeleton, mapping));

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <random>
 
+#include "test_data.hpp"
 #include "vtmotion/asf_amc.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/kinematics.hpp"
@@ -15,7 +16,10 @@ using V = Eigen::Vector3d;
 
 namespace {
 
-std::filesystem::path shared(const std::string& rel) { return std::filesystem::path(VTMOTION_SHARED_DIR) / rel; }
+// Shared files, or the project's identical copies of some of them when ../shared is absent (test_data.hpp).
+std::filesystem::path shared(const std::string& rel) {
+  return rel.rfind("data/", 0) == 0 ? testing_data::data_file(rel.substr(5)) : std::filesystem::path(VTMOTION_SHARED_DIR) / rel;
+}
 
 // Independent reference: IUPAC torsion by projection onto the plane normal to the central bond,
 // unsigned angle from the normalised dot product, sign from the triple product; vector angle from

@@ -37,6 +37,7 @@
 #include "test_data.hpp"
 #include "vtmotion/asf_amc.hpp"
 #include "vtmotion/bvh.hpp"
+#include "vtmotion/retarget.hpp"
 #include "vtmotion/kinematics.hpp"
 
 namespace fs = std::filesystem;
@@ -631,6 +632,47 @@ TEST(ClientsBlenderLive, LoadsOurBvhWithOurWorldPositions) {
     const std::optional<Written> w = convert_asf_case(c, tmp.path, skip);
     if (!w) GTEST_SKIP() << skip;
     check_blender(*w, tmp.path, case_name(c));
+  }
+}
+
+// A cross-rig retarget (CMU walk onto CC_Base and Bandai Namco) loads in three.js and Assimp with the
+// world positions of our kinematics of the written motion.
+Written write_retarget_case(const std::string& target, const fs::path& dir) {
+  const MotionFile source = vtmotion::read_bvh(kShared / "data" / "cmu-mb" / "02_01.bvh");
+  const MotionFile tgt = vtmotion::read_bvh(kShared / "data" / target);
+  vtmotion::RetargetOptions opt;
+  opt.method = vtmotion::RetargetMethod::ik;
+  opt.frames = {0, 60, 1};
+  const vtmotion::RetargetResult r = vtmotion::retarget(source, tgt, opt);
+  Written w;
+  w.original.skeleton = r.skeleton;
+  w.original.motion = r.motion;
+  const std::string text = vtmotion::write_bvh(r.skeleton, r.motion);
+  w.bvh = dir / ("retarget_" + fs::path(target).stem().string() + ".bvh");
+  vtmotion::write_text_file_atomic(w.bvh, text);
+  finish_written(w, text, 30);
+  return w;
+}
+
+const char* const kRetargetTargets[] = {"cmu-ccbase/002_01.bvh", "bandai-namco/dataset-1_bow_proud_001.bvh"};
+
+TEST(ClientsThreeJs, LoadsACrossRigRetarget) {
+  REQUIRE_SHARED();
+  CLIENT_REQUIRE(threejs_missing());
+  TempDir tmp;
+  for (const char* t : kRetargetTargets) {
+    SCOPED_TRACE(t);
+    check_threejs(write_retarget_case(t, tmp.path), tmp.path, std::string("retarget onto ") + t);
+  }
+}
+
+TEST(ClientsAssimp, LoadsACrossRigRetarget) {
+  REQUIRE_SHARED();
+  CLIENT_REQUIRE(assimp_missing());
+  TempDir tmp;
+  for (const char* t : kRetargetTargets) {
+    SCOPED_TRACE(t);
+    check_assimp(write_retarget_case(t, tmp.path), tmp.path, std::string("retarget onto ") + t);
   }
 }
 

@@ -231,9 +231,11 @@ TEST(AsfAmcConvert, RadiansFrameNumbersAndMissingBones) {
   const std::string tiny_rad = replace(replace(kTinyAsf, "angle deg", "angle rad"), "axis 0 0 90 XYZ",
                                        "axis 0 0 1.5707963267948966 XYZ");
   const AsfSkeleton r = parse_asf(tiny_rad, "t.asf");
-  // Frames start at 7; frame 8 lacks bone b: zeros and a warning.
-  const MotionFile m = parse_amc(r, "7\nroot 1 2 3 0 0 0\na 1.5707963267948966\nb 1.5707963267948966 0\n8\nroot 0 0 0 0 0 0\na 0\n", "t.amc");
-  ASSERT_EQ(m.motion.frame_count, 2);
+  // Frames start at 7; frame 8 lacks bone b: zeros and a warning (a last frame without it would be a
+  // cut file: an error, tested in test_io_hardening.cpp).
+  const MotionFile m = parse_amc(r, "7\nroot 1 2 3 0 0 0\na 1.5707963267948966\nb 1.5707963267948966 0\n8\nroot 0 0 0 0 0 0\na 0\n"
+                                    "9\nroot 0 0 0 0 0 0\na 0\nb 0 0\n", "t.amc");
+  ASSERT_EQ(m.motion.frame_count, 3);
   expect_near(pose_of(m, 0).ends[0], {-1, 2, 2}, 1e-12);
   ASSERT_EQ(m.warnings.size(), 1u);
   EXPECT_EQ(m.warnings[0].where.line, 5);

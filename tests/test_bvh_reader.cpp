@@ -275,7 +275,9 @@ TEST(BvhReader, EverySharedFileLoads) {
     SCOPED_TRACE(f.string());
     const std::string text = read_text_file(f);
     MotionFile m;
-    ASSERT_NO_THROW(m = parse_bvh(text, f.string())) << f;
+    BvhReadOptions as_written;  // the values as the file writes them (auto adds iClone's root OFFSET)
+    as_written.root_offset = RootOffset::replace;
+    ASSERT_NO_THROW(m = parse_bvh(text, f.string(), as_written)) << f;
     const RowCount rc = count_rows(text);
     EXPECT_EQ(m.motion.frame_count, rc.rows);
     EXPECT_EQ(m.motion.frame_count, rc.declared);

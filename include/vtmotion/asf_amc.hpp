@@ -78,7 +78,8 @@ Eigen::Matrix3d asf_axis_rotation(const Eigen::Vector3d& angles_deg, EulerOrder 
 //   offset + C_b * (tx, ty, tz) (position channels replace OFFSET, as in BVH).
 // - The `l` dof (bone stretch) is not supported: ParseError at the bone in the ASF.
 // - Frame numbers may start anywhere but must be consecutive. A bone missing from a frame gets zeros
-//   (one warning for the file). `:RADIANS`/`:DEGREES` in the AMC header override the ASF's angle unit.
+//   (one warning for the file), except in the last frame: a last frame without a bone that an earlier
+//   frame has is a cut file and a ParseError at the end of the file, like a truncated BVH. `:RADIANS`/`:DEGREES` in the AMC header override the ASF's angle unit.
 MotionFile parse_amc(const AsfSkeleton& asf, std::string_view amc_text, const std::string& file_name,
                      double frame_time = 1.0 / 120.0);
 MotionFile read_asf_amc(const std::filesystem::path& asf, const std::filesystem::path& amc,

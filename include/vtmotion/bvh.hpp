@@ -17,16 +17,42 @@ struct Warning {
   std::string message;
 };
 
+// How a BVH root's position channels combine with its OFFSET (docs/notes/root-offset.md).
+// - replace: the channels are the root's position; its OFFSET counts only on axes without a channel
+//   (Blender's and Assimp's reading, and the MotionBuilder/CMU files', whose root OFFSET is 0);
+// - add: the position is OFFSET + channels (three.js's reading; iClone's CC_Base_Hip-rooted exports
+//   need it: OFFSET (0, 105.2, 0), channels near 0);
+// - automatic ("auto"): add when the first root's OFFSET O is non-zero on its position-channel axes
+//   and, with the channels replacing O, the lowest point of the body (joints and End Sites, measured
+//   along O's direction from the floor, the plane through the origin across O; the median over up to
+//   15 frames spread over the clip, the rest pose when there are none) lies more than |O|/2 below the
+//   floor, and adding O (which lifts every point by |O|) brings it nearer the floor; else replace.
+//   iClone's CC_Base_Hip files: toes at -98 replaced, +7 added: add. Mixamo-style files whose
+//   channels already hold the hip height, and every file with a root OFFSET of 0: replace.
+// Only the roots are concerned; position channels of other joints always replace their OFFSET.
+enum class RootOffset { replace, add, automatic };
+std::string_view to_string(RootOffset r);                        // "replace", "add", "auto"
+std::optional<RootOffset> parse_root_offset(std::string_view s);  // the same names
+
 struct MotionFile {
   Skeleton skeleton;
   Motion motion;
   std::vector<Warning> warnings;
   std::string source;  // file name the data came from
+  // The root reading used: replace or add, never automatic. With add, the roots' position channel
+  // values in `motion` already hold OFFSET + channel (the skeleton keeps the OFFSET as written), so
+  // every consumer that treats position channels as replacing OFFSET sees the added position.
+  RootOffset root_offset = RootOffset::replace;
+  std::string root_offset_reason;  // why that reading (e.g. what `auto` measured); "" for ASF/AMC
 };
 
 struct BvhReadOptions {
+  // Joints nested deeper than this (the root is level 1) are a ParseError at the joint's name: it
+  // bounds the reader's recursion and every recursive consumer. 256 is far above real rigs (CMU: 11
+  // levels, iClone CC_Base: 14).
   int max_depth = 256;
   int max_joints = 100000;
+  RootOffset root_offset = RootOffset::automatic;
 };
 
 // Parses BVH text; `file_name` is used for error locations. Throws ParseError.

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <iostream>
 
+#include "vtmotion/file_text.hpp"
+
 namespace vtmotion::cli {
 
 std::vector<Command>& commands() {
@@ -20,9 +22,26 @@ static bool ends_with(const std::string& s, const char* suffix) {
   return true;
 }
 
-CLI::Option* add_motion_argument(CLI::App& app, const std::string& name, std::vector<std::string>& inputs) {
-  return app.add_option(name, inputs, "a BVH file, or SKELETON.asf MOTION.amc")->required()->expected(1, 2);
+// The --root-offset choice of the command being run (a process runs one command).
+static std::string& root_offset_choice() {
+  static std::string choice = "auto";
+  return choice;
 }
+
+CLI::Option* add_motion_argument(CLI::App& app, const std::string& name, std::vector<std::string>& inputs) {
+  app.add_option("--root-offset", root_offset_choice(),
+                 "BVH root position: channels 'replace' the root OFFSET, 'add' to it, or 'auto' (add only when the "
+                 "OFFSET is non-zero and replacing it would put the rest pose's lowest joint far below the floor)")
+      ->check(CLI::IsMember({"replace", "add", "auto"}))
+      ->capture_default_str();
+  return app.add_option(name, inputs, "a BVH file, or SKELETON.asf MOTION.amc ('-' = standard input)")->required()->expected(1, 2);
+}
+
+// A named file, or standard input for "-" (read to its end: pipes and FIFOs work too).
+static FileText read_input(const std::string& path) {
+  return path == "-" ? FileText::read_descriptor(STDIN_FILENO, "<stdin>") : FileText::read_file(path);
+}
+static std::string input_name(const std::string& path) { return path == "-" ? "<stdin>" : path; }
 
 const RigProfile* resolve_profile(const std::string& name, RigProfile& storage) {
   if (name.empty()) return nullptr;
@@ -52,12 +71,21 @@ CLI::Option* add_table_option(CLI::App& app, std::string& table, const std::stri
 
 MotionFile load_motion(const std::vector<std::string>& inputs) {
   MotionFile m;
+  BvhReadOptions options;
+  options.root_offset = parse_root_offset(root_offset_choice()).value_or(RootOffset::automatic);
   if (inputs.size() == 1) {
-    m = read_bvh(inputs[0]);
+    const FileText text = read_input(inputs[0]);
+    m = parse_bvh(text.text(), input_name(inputs[0]), options);
   } else if (inputs.size() == 2) {
     std::string asf = inputs[0], amc = inputs[1];
-    if (ends_with(asf, ".amc") && ends_with(amc, ".asf")) std::swap(asf, amc);
-    m = read_asf_amc(asf, amc);
+    if ((ends_with(asf, ".amc") && ends_with(amc, ".asf")) || (asf == "-" && ends_with(amc, ".asf")) ||
+        (amc == "-" && ends_with(asf, ".amc")))
+      std::swap(asf, amc);
+    if (asf == "-" && amc == "-") throw Error("only one of SKELETON.asf and MOTION.amc can be standard input");
+    const FileText asf_text = read_input(asf);
+    const AsfSkeleton skeleton = parse_asf(asf_text.text(), input_name(asf));
+    const FileText amc_text = read_input(amc);
+    m = parse_amc(skeleton, amc_text.text(), input_name(amc));
   } else {
     throw Error("give one BVH file or SKELETON.asf MOTION.amc");
   }

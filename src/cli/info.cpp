@@ -29,6 +29,10 @@ int run_info(const std::vector<std::string>& inputs, bool json) {
     j["duration"] = m.motion.duration();
     j["channels"] = sk.channel_count();
     j["rest_height"] = sk.rest_height();
+    if (!m.root_offset_reason.empty()) {
+      j["root_offset"] = std::string(to_string(m.root_offset));
+      j["root_offset_reason"] = m.root_offset_reason;
+    }
     auto& joints = j["joints"] = nlohmann::json::array();
     for (int i = 0; i < sk.joint_count(); ++i) {
       const Joint& jt = sk.joint(i);
@@ -50,9 +54,12 @@ int run_info(const std::vector<std::string>& inputs, bool json) {
     std::cout << j.dump(2) << "\n";
     return 0;
   }
-  std::cout << fmt::format("file        {}\nframes      {}\nframe time  {} s ({:.3f} fps)\nduration    {:.3f} s\njoints      {}\nchannels    {}\nrest height {:.6g}\n\n",
+  std::cout << fmt::format("file        {}\nframes      {}\nframe time  {} s ({:.3f} fps)\nduration    {:.3f} s\njoints      {}\nchannels    {}\nrest height {:.6g}\n",
                            m.source, m.motion.frame_count, m.motion.frame_time, 1.0 / m.motion.frame_time,
                            m.motion.duration(), sk.joint_count(), sk.channel_count(), sk.rest_height());
+  if (!m.root_offset_reason.empty())
+    std::cout << fmt::format("root offset {} ({})\n", to_string(m.root_offset), m.root_offset_reason);
+  std::cout << "\n";
   size_t w = 5;
   for (const auto& jt : sk.joints()) w = std::max(w, jt.name.size());
   std::cout << fmt::format("{:>3}  {:<{}}  {:<{}}  {:>30}  {}\n", "#", "joint", w, "parent", w, "offset", "channels");

@@ -9,6 +9,7 @@
 
 #include "io/text_cursor.hpp"
 #include "vtmotion/asf_amc.hpp"
+#include "vtmotion/file_text.hpp"
 
 namespace vtmotion {
 
@@ -150,6 +151,7 @@ class AmcConverter {
     long long previous_number = 0;
     std::vector<double> raw(raw_count_, 0.0);
     std::vector<char> seen(plans_.size(), 0);
+    std::vector<char> seen_earlier(plans_.size(), 0);  // bones with a line in some earlier frame
     std::vector<Eigen::Vector3d> previous_euler(plans_.size(), Eigen::Vector3d::Zero());
     bool have_previous = false;
     SourceLocation frame_where;
@@ -173,6 +175,7 @@ class AmcConverter {
           break;
         }
       }
+      for (size_t s = 0; s < plans_.size(); ++s) seen_earlier[s] |= seen[s];
       emit(raw, degrees, previous_euler, have_previous);
       have_previous = true;
     };
@@ -247,6 +250,12 @@ class AmcConverter {
       cur_.newline();
     }
     if (!in_frames) cur_.fail("no frames in the AMC file");
+    // A last frame without a bone that earlier frames have is a cut file, as a truncated BVH is: an
+    // error at the end of the file, not a frame of zeros.
+    for (size_t s = 0; s < plans_.size(); ++s)
+      if (seen_earlier[s] && !seen[s])
+        cur_.fail("file ends inside frame " + std::to_string(previous_number) + ": bone '" + std::string(plans_[s].name) +
+                  "' has no line there but earlier frames have one (truncated file?)");
     finish_frame();
     if (frames_with_missing > 0)
       out_.warnings.push_back({first_missing, std::to_string(frames_with_missing) + " frames lack some bone lines (first: '" +
@@ -323,8 +332,8 @@ MotionFile parse_amc(const AsfSkeleton& asf, std::string_view amc_text, const st
 
 MotionFile read_asf_amc(const std::filesystem::path& asf, const std::filesystem::path& amc, double frame_time) {
   const AsfSkeleton skeleton = read_asf(asf);
-  const std::string text = read_text_file(amc);
-  return parse_amc(skeleton, text, amc.string(), frame_time);
+  const FileText text = FileText::read_file(amc);
+  return parse_amc(skeleton, text.text(), amc.string(), frame_time);
 }
 
 }  // namespace vtmotion

@@ -9,6 +9,7 @@
 
 #include "io/text_cursor.hpp"
 #include "vtmotion/asf_amc.hpp"
+#include "vtmotion/file_text.hpp"
 
 namespace vtmotion {
 
@@ -545,8 +546,8 @@ AsfSkeleton parse_asf(std::string_view text, const std::string& file_name, const
 }
 
 AsfSkeleton read_asf(const std::filesystem::path& path, const AsfReadOptions& options) {
-  const std::string text = read_text_file(path);
-  return parse_asf(text, path.string(), options);
+  const FileText text = FileText::read_file(path);
+  return parse_asf(text.text(), path.string(), options);
 }
 
 }  // namespace vtmotion

@@ -1,10 +1,14 @@
 #include <cstdint>
-#include <fstream>
-#include <sstream>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
 #include <unordered_set>
 
 #include "io/text_cursor.hpp"
 #include "vtmotion/bvh.hpp"
+#include "vtmotion/file_text.hpp"
+#include "vtmotion/kinematics.hpp"
 
 namespace vtmotion {
 
@@ -243,18 +247,31 @@ class BvhParser {
     }
   }
 
+  // Consumes `word` (any case) at the cursor when a blank, ':' or the line end follows it.
+  bool consume_word(std::string_view word) {
+    if (cur_.remaining() < word.size() || !iequals(std::string_view(cur_.ptr(), word.size()), word)) return false;
+    const char* after = cur_.ptr() + word.size();
+    if (after != cur_.end_ptr() && *after != ':' && *after != '\n' && !TextCursor::is_space(*after)) return false;
+    cur_.skip_to(after);
+    return true;
+  }
+  // Consumes blanks and one ':' ("Frames:", "Frames :"); false when no ':' follows.
+  bool consume_colon() {
+    cur_.skip_blanks();
+    if (cur_.at_line_end() || *cur_.ptr() != ':') return false;
+    cur_.skip_to(cur_.ptr() + 1);
+    return true;
+  }
+
   void parse_motion(MotionFile& out) {
-    // Frames: N
+    // Frames: N ("Frames:168" and "Frames : 168" occur in the wild too)
     cur_.skip_whitespace();
     size_t p = cur_.pos();
-    auto kw = cur_.token();
-    if (iequals(kw, "Frames") ) {
-      cur_.skip_blanks();
-      if (cur_.at_line_end() || *cur_.ptr() != ':') cur_.fail("expected ':' after Frames");
-      cur_.token();
-    } else if (!iequals(kw, "Frames:")) {
+    if (!consume_word("Frames")) {
+      const auto kw = cur_.peek_token();
       cur_.fail_at(p, kw.empty() ? "missing 'Frames:' after MOTION" : "expected 'Frames:', found '" + std::string(kw.substr(0, 40)) + "'");
     }
+    if (!consume_colon()) cur_.fail("expected ':' after Frames");
     cur_.skip_blanks();
     p = cur_.pos();
     auto t = cur_.token();
@@ -267,22 +284,19 @@ class BvhParser {
         (channels > 0 && static_cast<double>(frames) * channels * 2.0 > static_cast<double>(cur_.remaining()) + 16.0))
       cur_.fail_at(p, "Frames: " + std::to_string(frames) + " rows of " + std::to_string(channels) +
                           " values cannot fit in the " + std::to_string(cur_.remaining()) + " bytes left (truncated file?)");
-    // Frame Time: T
+    // Frame Time: T (also "Frame Time:0.0083")
     cur_.skip_whitespace();
     p = cur_.pos();
-    kw = cur_.token();
     bool ok = false;
-    if (iequals(kw, "Frame")) {
-      const auto k2 = cur_.token();
-      if (iequals(k2, "Time:")) {
-        ok = true;
-      } else if (iequals(k2, "Time")) {
-        cur_.skip_blanks();
-        ok = !cur_.at_line_end() && *cur_.ptr() == ':';
-        if (ok) cur_.token();
-      }
+    if (consume_word("Frame")) {
+      cur_.skip_blanks();
+      ok = consume_word("Time") && consume_colon();
     }
-    if (!ok) cur_.fail_at(p, kw.empty() ? "missing 'Frame Time:'" : "expected 'Frame Time:', found '" + std::string(kw.substr(0, 40)) + "'");
+    if (!ok) {
+      cur_.skip_to(cur_.text().data() + p);
+      const auto kw = cur_.peek_token();
+      cur_.fail_at(p, kw.empty() ? "missing 'Frame Time:'" : "expected 'Frame Time:', found '" + std::string(kw.substr(0, 40)) + "'");
+    }
     cur_.skip_blanks();
     p = cur_.pos();
     t = cur_.token();
@@ -298,8 +312,12 @@ class BvhParser {
     m.frame_count = static_cast<int>(frames);
     m.channel_count = channels;
     m.frame_time = ft;
-    m.values.resize(static_cast<size_t>(frames) * channels);
-    double* dst = m.values.data();
+    // One allocation of the whole matrix, not zero-filled: each row is parsed into `row_values` and
+    // appended (a resize() would clear 8 bytes per value only to overwrite them).
+    m.values.reserve(static_cast<size_t>(frames) * channels);
+    std::vector<double> row_values(static_cast<size_t>(channels));
+    double* const dst = row_values.data();
+    rows_begin_ = cur_.pos();
     int row = 0;
     const char* const end = cur_.end_ptr();
     while (row < frames) {
@@ -343,13 +361,14 @@ class BvhParser {
       if (k < channels)
         cur_.fail_at(row_start + (after_last - row_begin), "frame " + std::to_string(row) + " has " + std::to_string(k) +
                                                                " values, the hierarchy's channels need " + std::to_string(channels));
-      dst += channels;
+      m.values.insert(m.values.end(), dst, dst + channels);
       ++row;
       cur_.skip_to(s);  // s is at the row's '\n' (or the end): no second scan of the row
       cur_.newline();
     }
     if (row < frames)
       cur_.fail("file ends after " + std::to_string(row) + " frames but Frames: says " + std::to_string(frames) + " (truncated file?)");
+    rows_end_ = cur_.pos();
     // Anything after the declared frames.
     int extra = 0;
     SourceLocation first_extra;
@@ -368,6 +387,16 @@ class BvhParser {
                                                std::to_string(frames) + " frames that Frames: declares ignored"});
   }
 
+
+ public:
+  // The bytes of the MOTION rows (after the Frame Time line, up to the last declared row): set when
+  // parse() returns. A NUL byte there cannot pass the row parser, so only the rest needs a NUL scan.
+  size_t rows_begin() const { return rows_begin_; }
+  size_t rows_end() const { return rows_end_; }
+
+ private:
+  size_t rows_begin_ = 0;
+  size_t rows_end_ = 0;
   TextCursor cur_;
   const std::string& file_;
   BvhReadOptions options_;
@@ -376,41 +405,138 @@ class BvhParser {
 };
 }  // namespace
 
-MotionFile parse_bvh(std::string_view text, const std::string& file_name, const BvhReadOptions& options) {
-  if (text.find('\0') != std::string_view::npos) {
-    const size_t p = text.find('\0');
-    int line = 1;
-    size_t line_start = text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;  // columns count after a BOM, as elsewhere
-    for (size_t i = 0; i < p; ++i)
-      if (text[i] == '\n') {
-        ++line;
-        line_start = i + 1;
-      }
-    throw ParseError({file_name, line, static_cast<int>(p - line_start) + 1}, "binary data (NUL byte): not a BVH text file");
+// A NUL byte means binary data, whatever else is wrong: reported at the first NUL at or after `from`.
+static void fail_on_nul(std::string_view text, size_t from, const std::string& file_name) {
+  const size_t p = text.find('\0', from);
+  if (p == std::string_view::npos) return;
+  int line = 1;
+  size_t line_start = text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;  // columns count after a BOM, as elsewhere
+  for (size_t i = 0; i < p; ++i)
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  throw ParseError({file_name, line, static_cast<int>(p - line_start) + 1}, "binary data (NUL byte): not a BVH text file");
+}
+
+namespace {
+
+// The root reading `automatic` picks for the first root (see RootOffset in bvh.hpp), with its reason.
+std::pair<RootOffset, std::string> choose_root_offset(const Skeleton& sk, const Motion& motion) {
+  if (sk.joint_count() == 0) return {RootOffset::replace, "no joints"};
+  const JointLayout& layout = sk.layout(0);
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // the OFFSET on the axes with a position channel
+  for (int a = 0; a < 3; ++a)
+    if (layout.position_channel[a] >= 0) offset[a] = sk.joint(0).offset[a];
+  if (!layout.has_position()) return {RootOffset::replace, "the root has no position channels"};
+  const double length = offset.norm();
+  if (length == 0) return {RootOffset::replace, "the root OFFSET is 0 on its position channels, so both readings agree"};
+  const Eigen::Vector3d up = offset / length;
+  // The lowest point (joints and End Sites) of the first root's subtree along `up`, with the channels
+  // replacing the OFFSET, in up to 15 frames spread over the clip (the rest pose when there are none);
+  // the median of those. Adding the OFFSET moves every point by `length` along `up`.
+  int subtree = 1;
+  while (subtree < sk.joint_count() && sk.joint(subtree).parent >= 0) ++subtree;
+  KinematicsWorkspace<double> ws;
+  ws.resize(sk.joint_count());
+  std::vector<Eigen::Vector3d> ends;
+  const std::vector<double> rest(static_cast<size_t>(sk.channel_count()), 0.0);
+  std::vector<double> lows;
+  const int samples = std::min(motion.frame_count, 15);
+  for (int k = 0; k < std::max(samples, 1); ++k) {
+    const double* row = samples == 0 ? rest.data() : motion.frame(static_cast<int>(static_cast<long long>(k) * (motion.frame_count - 1) / std::max(samples - 1, 1))).data();
+    forward_kinematics_fast(sk, row, ws);
+    end_site_positions(sk, ws, ends);
+    double low = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < subtree; ++i) low = std::min(low, ws.world_position[i].dot(up));
+    for (const auto& e : ends) low = std::min(low, e.dot(up));  // (End Sites of other roots too: rare, harmless)
+    lows.push_back(low);
   }
-  return BvhParser(text, file_name, options).parse();
+  std::nth_element(lows.begin(), lows.begin() + lows.size() / 2, lows.end());
+  const double replace_low = lows[lows.size() / 2], add_low = replace_low + length;
+  const bool add = replace_low < -0.5 * length && std::abs(add_low) < std::abs(replace_low);
+  auto g = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return std::string(buf);
+  };
+  const std::string where = "root OFFSET (" + g(offset.x()) + ", " + g(offset.y()) + ", " + g(offset.z()) +
+                            "); lowest joint along it " + g(replace_low) + " when the channels replace the OFFSET, " +
+                            g(add_low) + " when they add to it (median of " + std::to_string(std::max(samples, 1)) +
+                            (samples == 0 ? " rest pose)" : samples == 1 ? " frame)" : " frames)");
+  return {add ? RootOffset::add : RootOffset::replace, where};
+}
+
+void apply_root_offset(MotionFile& m, const BvhReadOptions& options) {
+  RootOffset reading = options.root_offset;
+  std::string reason;
+  if (reading == RootOffset::automatic) {
+    auto [chosen, why] = choose_root_offset(m.skeleton, m.motion);
+    reading = chosen;
+    reason = "auto: " + why;
+  } else {
+    reason = "chosen (--root-offset " + std::string(to_string(reading)) + ")";
+  }
+  m.root_offset = reading;
+  m.root_offset_reason = std::move(reason);
+  if (reading != RootOffset::add) return;
+  const Skeleton& sk = m.skeleton;
+  Motion& mo = m.motion;
+  for (int i = 0; i < sk.joint_count(); ++i) {
+    if (sk.joint(i).parent >= 0) continue;
+    const JointLayout& layout = sk.layout(i);
+    for (int a = 0; a < 3; ++a) {
+      const int c = layout.position_channel[a];
+      const double o = sk.joint(i).offset[a];
+      if (c < 0 || o == 0) continue;
+      for (int f = 0; f < mo.frame_count; ++f) mo.frame(f)[c] += o;
+    }
+  }
+}
+
+}  // namespace
+
+std::string_view to_string(RootOffset r) {
+  switch (r) {
+    case RootOffset::replace: return "replace";
+    case RootOffset::add: return "add";
+    case RootOffset::automatic: return "auto";
+  }
+  return "auto";
+}
+
+std::optional<RootOffset> parse_root_offset(std::string_view s) {
+  if (s == "replace") return RootOffset::replace;
+  if (s == "add") return RootOffset::add;
+  if (s == "auto") return RootOffset::automatic;
+  return std::nullopt;
+}
+
+MotionFile parse_bvh(std::string_view text, const std::string& file_name, const BvhReadOptions& options) {
+  BvhParser parser(text, file_name, options);
+  MotionFile m;
+  try {
+    m = parser.parse();
+  } catch (const ParseError&) {
+    fail_on_nul(text, 0, file_name);  // binary data is named as such, not as the first thing it broke
+    throw;
+  }
+  // The rows parsed, so they hold no NUL; the hierarchy and anything after the rows might.
+  const std::string_view head = text.substr(0, parser.rows_begin());
+  if (head.find('\0') != std::string_view::npos) fail_on_nul(text, 0, file_name);
+  fail_on_nul(text, parser.rows_end(), file_name);
+  apply_root_offset(m, options);
+  return m;
 }
 
 std::string read_text_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ParseError({path.string(), 0, 0}, "cannot open file");
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw ParseError({path.string(), 0, 0}, "is a directory, not a file");
-  std::string s;
-  in.seekg(0, std::ios::end);
-  const auto size = in.tellg();
-  if (size > 0) {
-    s.resize(static_cast<size_t>(size));
-    in.seekg(0);
-    in.read(s.data(), size);
-    if (!in) throw ParseError({path.string(), 0, 0}, "cannot read file");
-  }
-  return s;
+  const FileText t = FileText::read_file(path);
+  return std::string(t.text());
 }
 
 MotionFile read_bvh(const std::filesystem::path& path, const BvhReadOptions& options) {
-  const std::string text = read_text_file(path);
-  return parse_bvh(text, path.string(), options);
+  const FileText text = FileText::read_file(path);
+  return parse_bvh(text.text(), path.string(), options);
 }
 
 }  // namespace vtmotion

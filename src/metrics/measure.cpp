@@ -58,6 +58,18 @@ double percentile(std::vector<double> v, double q) {
 }
 
 MeasuredMotion measure_motion(MotionFile file, const MeasureOptions& options) {
+  // MeasureOptions::root_offset decides the root reading here: a file the BVH reader already read as
+  // OFFSET + channels (its `auto`) goes back to the channels as written first.
+  if (file.root_offset == RootOffset::add) {
+    for (int i = 0; i < file.skeleton.joint_count(); ++i) {
+      if (file.skeleton.joint(i).parent >= 0) continue;
+      const JointLayout& l = file.skeleton.layout(i);
+      for (int a = 0; a < 3; ++a)
+        if (l.position_channel[a] >= 0)
+          for (int f = 0; f < file.motion.frame_count; ++f) file.motion.frame(f)[l.position_channel[a]] -= file.skeleton.joint(i).offset[a];
+    }
+    file.root_offset = RootOffset::replace;
+  }
   MeasuredMotion m;
   m.name = file.source.empty() ? std::string("motion") : file.source;
   m.file = std::move(file);

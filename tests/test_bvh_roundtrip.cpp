@@ -87,8 +87,8 @@ TEST(BvhWriter, SmallFileExactText) {
   const std::string one = write_bvh(m.skeleton, m.motion, o);
   EXPECT_NE(one.find("Frames: 1\nFrame Time: 0.1\n1 2 3 11 20 31 0 0 0 4 5 6.5\n"), std::string::npos) << one;
   EXPECT_EQ(one.find("1 2 3 10 0 30"), std::string::npos);
-  o.frames = FrameRange{0, -1, 2};
-  EXPECT_NE(write_bvh(m.skeleton, m.motion, o).find("Frames: 1\nFrame Time: 0.1\n1 2 3 10 0 30"), std::string::npos);
+  o.frames = FrameRange{0, -1, 2};  // every 2nd frame: each lasts two original frames
+  EXPECT_NE(write_bvh(m.skeleton, m.motion, o).find("Frames: 1\nFrame Time: 0.2\n1 2 3 10 0 30"), std::string::npos);
   o.frames = FrameRange{0, 3, 1};
   EXPECT_THROW(write_bvh(m.skeleton, m.motion, o), Error);
   // --sanitize-names.

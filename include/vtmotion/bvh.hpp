@@ -72,7 +72,9 @@ struct BvhWriteOptions {
 // OFFSET 0), other joints 3 rotation channels (6 with OFFSET 0 where position channels vary),
 // an End Site at every chain end, shortest round-trip numbers.
 std::string write_bvh(const Skeleton& skeleton, const Motion& motion, const BvhWriteOptions& options = {});
-// Writes atomically (temporary file in the same folder, then rename). Throws Error.
+// Writes atomically (temporary file in the same folder, then rename), keeping an existing file's mode;
+// a symbolic link is written through to its target (the link stays); a device or pipe is written into.
+// Throws Error with the reason ("it is a folder", "Permission denied", "the folder 'd' does not exist").
 void write_text_file_atomic(const std::filesystem::path& path, std::string_view content);
 
 // Shortest round-trip text of a double (std::to_chars), "0" for -0.

@@ -199,29 +199,4 @@ std::string write_bvh(const Skeleton& skeleton, const Motion& motion, const BvhW
   return s;
 }
 
-void write_text_file_atomic(const std::filesystem::path& path, std::string_view content) {
-  std::filesystem::path dir = path.parent_path();
-  if (dir.empty()) dir = ".";
-  std::random_device rd;
-  const std::filesystem::path tmp = dir / ("." + path.filename().string() + ".tmp" + std::to_string(rd()));
-  {
-    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-    if (!o) throw Error("cannot write '" + path.string() + "': cannot create a file in '" + dir.string() + "'");
-    o.write(content.data(), static_cast<std::streamsize>(content.size()));
-    o.flush();
-    if (!o) {
-      o.close();
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw Error("cannot write '" + path.string() + "' (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw Error("cannot write '" + path.string() + "': " + ec.message());
-  }
-}
-
 }  // namespace vtmotion

@@ -5,20 +5,26 @@
 #include <cstdio>
 
 #include "vtmotion/error.hpp"
+#include "vtmotion/text.hpp"
 
 namespace vtmotion::svg {
 
 std::string escape(std::string_view text) {
+  // Names are bytes: as UTF-8 (text.hpp), then XML's five characters escaped and the control
+  // characters XML 1.0 forbids (all below 0x20 but tab, newline and carriage return) replaced by U+FFFD.
+  const std::string utf8 = utf8_from_bytes(text);
   std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
+  out.reserve(utf8.size());
+  for (char c : utf8) {
     switch (c) {
       case '&': out += "&amp;"; break;
       case '<': out += "&lt;"; break;
       case '>': out += "&gt;"; break;
       case '"': out += "&quot;"; break;
       case '\'': out += "&#39;"; break;
-      default: out += c;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r') out += "\xEF\xBF\xBD";
+        else out += c;
     }
   }
   return out;

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "core/json_text.hpp"
 #include "vtmotion/error.hpp"
 
 namespace vtmotion {
@@ -342,7 +343,7 @@ std::string validation_json(const ValidationReport& r) {
                   {"test_body_inside_share", share(r.test_body_inside, r.test_body_frames)},
                   {"random_body_frames", r.random_body_frames},
                   {"random_body_inside_share", share(r.random_body_inside, r.random_body_frames)}};
-  return j.dump(2) + "\n";
+  return dump_utf8(j, 2) + "\n";
 }
 
 }  // namespace vtmotion

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "vtmotion/error.hpp"
+
 namespace vtmotion {
 
 // One joint's histogram: zeta in [0, 180] on rows, omega in [0, 360) on columns (wrapping).
@@ -65,6 +67,21 @@ class RegionModel {
   double bin_deg_ = 2.0;
   int zeta_bins_ = 90, omega_bins_ = 180;
 };
+
+// The largest model this program learns, writes, merges or reads: joints * zeta_bins * omega_bins cells at
+// most 2^26 (512 MB of counts; a guard against hostile files, and against runs that cannot finish).
+inline constexpr std::uint64_t kMaxModelCells = std::uint64_t{1} << 26;
+// Thrown when a model would exceed kMaxModelCells (learning stops at once instead of skipping files).
+class ModelSizeError : public Error {
+ public:
+  using Error::Error;
+};
+// The smallest bin size (degrees; 180 / n for an integer n, a multiple of 0.001) for a model of `joints`
+// joints within kMaxModelCells; 18 joints (the paper's) allow 0.144 degrees.
+double smallest_bin_deg(std::size_t joints);
+// Throws ModelSizeError, naming the smallest bin allowed, when `joints` joints of `bin_deg` cells exceed
+// kMaxModelCells.
+void check_model_size(double bin_deg, std::size_t joints);
 
 // Geometry of the (zeta, omega) grid with cells of `bin_deg` degrees (180 / bin_deg rows, 360 / bin_deg
 // columns; cell (z, w) covers zeta in [z*bin, (z+1)*bin], omega in [w*bin, (w+1)*bin)).

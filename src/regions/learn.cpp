@@ -324,6 +324,11 @@ std::string utc_timestamp() {
 
 LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOptions& options) {
   RegionModel empty(options.bin_deg);  // validates the bin size before any work
+  // The paper's joints must fit the model's size limit before any work; more joints (--all-joints) are
+  // checked as they are added, and stop the run at once (ModelSizeError).
+  check_model_size(options.bin_deg, paper_joint_order().size());
+  std::atomic<bool> too_large{false};
+  std::string too_large_message;
   if (options.rest_calibration) empty.calibration = std::string(kRestCalibrationName);
   int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(inputs.size(), 1))));
@@ -334,7 +339,7 @@ LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOpt
   std::size_t done = 0;
   auto work = [&](int t) {
     RegionModel& model = models[t];
-    for (std::size_t i = next++; i < inputs.size(); i = next++) {
+    for (std::size_t i = next++; i < inputs.size() && !too_large; i = next++) {
       LearnFileReport& rep = reports[i];
       rep.input = inputs[i].motion.string();
       try {
@@ -344,6 +349,10 @@ LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOpt
         // add_motion_to_model checks everything before counting, so a failure leaves no partial counts.
         rep.frames = add_motion_to_model(model, m, mapping, options.all_joints);
         rep.ok = true;
+      } catch (const ModelSizeError& e) {
+        std::lock_guard<std::mutex> lock(report_mutex);
+        if (!too_large.exchange(true)) too_large_message = e.what();
+        return;
       } catch (const std::exception& e) {
         rep.ok = false;
         rep.error = e.what();
@@ -362,6 +371,7 @@ LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOpt
     for (int t = 0; t < threads; ++t) pool.emplace_back(work, t);
     for (auto& th : pool) th.join();
   }
+  if (too_large) throw ModelSizeError(too_large_message);
   LearnResult result;
   result.model = empty;
   for (const auto& m : models) result.model.merge(m);

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string_view>
@@ -11,6 +13,7 @@
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/error.hpp"
 #include "vtmotion/rest_calibration.hpp"
+#include "vtmotion/text.hpp"
 
 namespace vtmotion {
 
@@ -33,6 +36,28 @@ int bins_for(double bin_deg) {
 }
 
 }  // namespace
+
+double smallest_bin_deg(std::size_t joints) {
+  joints = std::max<std::size_t>(joints, 1);
+  // n rows give 2 n^2 cells per joint.
+  std::uint64_t n = static_cast<std::uint64_t>(std::sqrt(static_cast<double>(kMaxModelCells) / (2.0 * joints)));
+  while (n > 1 && 2 * n * n * joints > kMaxModelCells) --n;
+  n = std::min<std::uint64_t>(n, 1800);
+  while (n > 1 && 180000 % n != 0) --n;  // 180 / n with at most 3 decimals
+  return 180.0 / static_cast<double>(n);
+}
+
+void check_model_size(double bin_deg, std::size_t joints) {
+  const RegionModel grid(bin_deg);  // a valid bin size first
+  const std::uint64_t cells = static_cast<std::uint64_t>(grid.zeta_bins()) * grid.omega_bins();
+  if (joints == 0 || cells <= kMaxModelCells / joints) return;
+  char bin[32], smallest[32];
+  std::snprintf(bin, sizeof bin, "%g", bin_deg);
+  std::snprintf(smallest, sizeof smallest, "%g", smallest_bin_deg(joints));
+  throw ModelSizeError("a model of " + std::to_string(joints) + " joints with " + bin + "-degree cells has " +
+                       std::to_string(cells) + " cells per joint, more than the limit of 2^26 cells in all; the "
+                       "smallest bin for " + std::to_string(joints) + " joints is " + smallest + " degrees");
+}
 
 RegionModel::RegionModel(double bin_deg) : bin_deg_(bin_deg) {
   zeta_bins_ = bins_for(bin_deg);
@@ -91,6 +116,7 @@ JointHistogram& RegionModel::get_or_add(const std::string& joint, const std::arr
                   " in the model but " + refs[0] + ", " + refs[1] + ", " + refs[2] + " here");
     return *h;
   }
+  check_model_size(bin_deg_, joints.size() + 1);
   JointHistogram h;
   h.joint = joint;
   h.refs = refs;
@@ -137,6 +163,30 @@ void RegionModel::merge(const RegionModel& other) {
                   " in one model but " + oh.refs[0] + ", " + oh.refs[1] + ", " + oh.refs[2] + " in the other");
     if (mine->buildable != oh.buildable)
       throw Error("joint " + oh.joint + " is buildable in one model and verify-only in the other");
+    // Counts add without wrapping: every cell, and the joint's total, stay below 2^64.
+    constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
+    std::uint64_t total = 0;
+    for (std::size_t i = 0; i < oh.counts.size(); ++i) {
+      if (mine->counts[i] > kMax - oh.counts[i])
+        throw Error("joint " + oh.joint + ", cell [" + std::to_string(i / omega_bins_) + ", " + std::to_string(i % omega_bins_) +
+                    "]: the counts " + std::to_string(mine->counts[i]) + " and " + std::to_string(oh.counts[i]) +
+                    " add up to more than 2^64 - 1");
+      const std::uint64_t c = mine->counts[i] + oh.counts[i];
+      if (total > kMax - c) throw Error("joint " + oh.joint + ": the merged counts add up to more than 2^64 - 1");
+      total += c;
+    }
+  }
+  {
+    std::size_t added = joints.size();
+    for (const auto& oh : other.joints) added += find(oh.joint) ? 0 : 1;
+    check_model_size(bin_deg_, added);
+  }
+  {
+    constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
+    const ModelProvenance& p = provenance;
+    const ModelProvenance& q = other.provenance;
+    if (p.frames > kMax - q.frames || p.files > kMax - q.files || p.files_failed > kMax - q.files_failed)
+      throw Error("provenance: the merged frame or file counts add up to more than 2^64 - 1");
   }
   for (const auto& oh : other.joints) {
     JointHistogram& h = get_or_add(oh.joint, oh.refs, oh.buildable);
@@ -155,11 +205,13 @@ void RegionModel::merge(const RegionModel& other) {
 
 namespace {
 
-std::string quoted(const std::string& s) { return nlohmann::json(s).dump(); }
+// Names are bytes, written as UTF-8 (text.hpp).
+std::string quoted(const std::string& s) { return nlohmann::json(utf8_from_bytes(s)).dump(); }
 
 }  // namespace
 
 std::string region_model_to_json(const RegionModel& m) {
+  check_model_size(m.bin_deg(), m.joints.size());  // what the reader would refuse is never written
   std::string o;
   o.reserve(1 << 20);
   o += "{\n  \"format\": \"vtmotion-regions\",\n  \"version\": ";
@@ -417,13 +469,16 @@ class ModelReader {
     }
     const auto& joints = member(doc, {}, "joints");
     if (!joints.is_array()) fail({"joints"}, "expected an array");
-    // Memory guard against hostile files: at most 2^26 cells in all (512 MB of counts; the default
-    // grid allows 4142 joints).
-    const std::uint64_t cells = static_cast<std::uint64_t>(m.zeta_bins()) * m.omega_bins();
-    if (joints.size() * cells > (std::uint64_t{1} << 26))
-      fail({"joints"}, std::to_string(joints.size()) + " joints of " + std::to_string(cells) + " cells exceed the limit of 2^26 cells");
+    // Memory guard against hostile files: the limit learn and merge keep too (kMaxModelCells; the
+    // default grid allows 4142 joints).
+    try {
+      check_model_size(m.bin_deg(), joints.size());
+    } catch (const ModelSizeError& e) {
+      fail({"joints"}, e.what());
+    }
     for (std::size_t k = 0; k < joints.size(); ++k) {
       const std::string ks = std::to_string(k);
+      std::uint64_t sum = 0;  // checked: a sum that wraps modulo 2^64 could match a crafted total
       const auto& j = joints[k];
       if (!j.is_object()) fail({"joints", ks}, "expected an object");
       const std::string name = string(member(j, {"joints", ks}, "name"), {"joints", ks, "name"});
@@ -452,6 +507,9 @@ class ModelReader {
           fail(at, "omega_bin " + std::to_string(w) + " out of range [0, " + std::to_string(m.omega_bins()) + ")");
         std::uint64_t& cell = h.counts[z * static_cast<std::uint64_t>(m.omega_bins()) + w];
         if (cell != 0) fail(at, "cell [" + std::to_string(z) + ", " + std::to_string(w) + "] listed twice");
+        if (sum > std::numeric_limits<std::uint64_t>::max() - n)
+          fail(at, "the counts of joint " + name + " add up to more than 2^64 - 1");
+        sum += n;
         cell = n;
       }
       if (j.contains("total") && uint(j["total"], {"joints", ks, "total"}) != h.total())

@@ -41,10 +41,16 @@ class CliTest : public ::testing::Test {
     std::filesystem::permissions(dir_, std::filesystem::perms::owner_all, std::filesystem::perm_options::add, ec);
     std::filesystem::remove_all(dir_, ec);
   }
-  CliResult run(const std::string& args) const {
+  // The binary under test: VTMOTION_TEST_CLI when set (another build, e.g. from before a fix), else ours.
+  static std::string cli() {
+    const char* other = std::getenv("VTMOTION_TEST_CLI");
+    return other && *other ? other : VTMOTION_CLI;
+  }
+  CliResult run(const std::string& args) const { return shell(sh_quote(cli()) + " " + args); }
+  // Runs a shell command line, capturing its stdout and stderr.
+  CliResult shell(const std::string& command) const {
     const std::filesystem::path err = dir_ / "stderr.txt";
-    const char* other = std::getenv("VTMOTION_TEST_CLI");  // another build to compare (e.g. before a fix)
-    const std::string cmd = sh_quote(other && *other ? other : VTMOTION_CLI) + " " + args + " 2>" + sh_quote(err.string());
+    const std::string cmd = "{ " + command + " ; } 2>" + sh_quote(err.string());
     CliResult r;
     FILE* p = ::popen(cmd.c_str(), "r");
     if (!p) return r;

@@ -233,7 +233,7 @@ TEST(RestCalibration, RestPoseThatIsNotAPostureFallsBackToFrameZero) {
   const auto refs = canonical_reference_joints(m.skeleton, mapping);
   const RestCalibration c = rest_calibration(m.skeleton, mapping, refs, &m.motion);
   EXPECT_FALSE(c.standing);  // frame 0 is the rest pose here
-  EXPECT_NE(c.reason.find("so does frame 0"), std::string::npos) << c.reason;
+  EXPECT_NE(c.reason.find("; nor does frame 0"), std::string::npos) << c.reason;
   EXPECT_EQ(c.calibrated_count(), 0);
 
   // A Bandai Namco file, or without ../shared the synthetic rig of the same style (every OFFSET along X,

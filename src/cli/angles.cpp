@@ -5,6 +5,7 @@
 
 #include "cli/arguments.hpp"
 #include "cli/common.hpp"
+#include "cli/outputs.hpp"
 #include "vtmotion/error.hpp"
 #include "vtmotion/humanoid_test.hpp"
 #include "vtmotion/rest_calibration.hpp"
@@ -21,6 +22,7 @@ struct Options {
 };
 
 int run_angles(const Options& o) {
+  refuse_output_over_inputs(o.output, o.inputs);
   const MotionFile m = load_motion(o.inputs);
   const Skeleton& sk = m.skeleton;
   RigProfile storage;
@@ -48,7 +50,7 @@ int run_angles(const Options& o) {
     for (size_t k = 0; k < refs.size(); ++k) {
       csv += frame;
       csv += ',';
-      csv += o.canonical ? labels[refs[k].joint] : sk.joint(refs[k].joint).name;
+      append_csv_field(csv, o.canonical ? labels[refs[k].joint] : sk.joint(refs[k].joint).name);
       for (double v : {a.zeta(f, static_cast<int>(k)), a.omega(f, static_cast<int>(k))}) {
         csv += ',';
         if (std::isfinite(v)) append_number(csv, v);  // undefined angles are empty fields

@@ -7,6 +7,7 @@
 
 #include "cli/arguments.hpp"
 #include "cli/common.hpp"
+#include "cli/outputs.hpp"
 #include "cli/region_options.hpp"
 #include "vtmotion/learn.hpp"
 
@@ -66,7 +67,7 @@ int run_check(const CheckArgs& a) {
     j["frames_outside"] = r.frames_outside;
     j["whole_body_outside_share"] = r.whole_body_outside_share;
     j["not_checked"] = r.not_checked;
-    std::cout << j.dump(2) << "\n";
+    std::cout << json_text(j) << "\n";
   } else {
     std::cout << fmt::format("{}: {} frames, profile {}, model {}\ncalibration: {}\n\n", motion.source, r.frames,
                              r.profile.empty() ? "none" : r.profile, model_path, r.calibration);

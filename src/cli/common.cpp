@@ -1,5 +1,7 @@
 #include "cli/common.hpp"
 
+#include "cli/outputs.hpp"
+
 #include <unistd.h>
 
 #include <filesystem>
@@ -89,6 +91,7 @@ MotionFile load_motion(const std::vector<std::string>& inputs) {
   } else {
     throw Error("give one BVH file or SKELETON.asf MOTION.amc");
   }
+  use_utf8_names(m);
   for (const auto& w : m.warnings) std::cerr << ParseError(w.where, w.message).what() << " (warning)\n";
   return m;
 }
@@ -115,8 +118,11 @@ void Progress::update(long long done) {
   std::fflush(stderr);
 }
 
-Progress::~Progress() {
+void Progress::finish() {
   if (enabled_ && last_percent_ >= 0) std::fprintf(stderr, "\n");
+  enabled_ = false;
 }
+
+Progress::~Progress() { finish(); }
 
 }  // namespace vtmotion::cli

@@ -43,6 +43,7 @@ class Progress {
  public:
   Progress(std::string label, long long total);
   void update(long long done);
+  void finish();  // ends the progress line (before a summary is printed); the destructor calls it
   ~Progress();
 
  private:

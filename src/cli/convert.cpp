@@ -1,6 +1,7 @@
 // vtmotion convert INPUT -o OUT.bvh [--order ZXY] [--frames A:B[:STEP]] [--sanitize-names]
 #include "cli/arguments.hpp"
 #include "cli/common.hpp"
+#include "cli/outputs.hpp"
 
 namespace vtmotion::cli {
 namespace {
@@ -14,6 +15,7 @@ int run_convert(const std::vector<std::string>& inputs, const std::string& outpu
   }
   if (!frames.empty()) opt.frames = frame_range_argument(frames, true);
   opt.sanitize_names = sanitize;
+  refuse_output_over_inputs(output, inputs);
   const MotionFile m = load_motion(inputs);
   write_output(output, write_bvh(m.skeleton, m.motion, opt));
   return 0;
@@ -21,8 +23,10 @@ int run_convert(const std::vector<std::string>& inputs, const std::string& outpu
 
 void setup(CLI::App& app, Runner& run) {
   app.description(
-      "Write a BVH that Blender, Assimp and three.js all load (root with 6 channels and OFFSET 0, 3 rotation "
-      "channels elsewhere, an End Site on every chain, shortest round-trip numbers). INPUT is a BVH file or "
+      "Write a BVH that Blender, Assimp and three.js all load (root with 6 channels and OFFSET 0; other joints 3 "
+      "rotation channels, or 6 with OFFSET 0 where their position channels vary over the written frames, as on "
+      "Bandai-Namco rigs; an End Site on every chain; shortest round-trip numbers). --frames A:B:STEP keeps every "
+      "STEP-th frame and multiplies the frame time by STEP, so the clip keeps its speed. INPUT is a BVH file or "
       "SKELETON.asf MOTION.amc. The output is written to a temporary file and renamed, never left half-written.");
   auto inputs = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>();

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/common.hpp"
+#include "cli/outputs.hpp"
 
 namespace vtmotion::cli {
 namespace {
@@ -51,7 +52,7 @@ int run_info(const std::vector<std::string>& inputs, bool json) {
     }
     j["warnings"] = nlohmann::json::array();
     for (const auto& w : m.warnings) j["warnings"].push_back(ParseError(w.where, w.message).what());
-    std::cout << j.dump(2) << "\n";
+    std::cout << json_text(j) << "\n";
     return 0;
   }
   std::cout << fmt::format("file        {}\nframes      {}\nframe time  {} s ({:.3f} fps)\nduration    {:.3f} s\njoints      {}\nchannels    {}\nrest height {:.6g}\n",

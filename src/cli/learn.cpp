@@ -7,6 +7,7 @@
 
 #include "cli/arguments.hpp"
 #include "cli/common.hpp"
+#include "cli/outputs.hpp"
 #include "cli/region_options.hpp"
 #include "vtmotion/learn.hpp"
 
@@ -34,9 +35,23 @@ int run_learn(const LearnArgs& a) {
       throw UsageError(std::string("--shard: ") + e.what());
     }
   }
+  try {  // the bin size, and the model's size with the paper's joints, before reading anything
+    check_model_size(a.bin, paper_joint_order().size());
+  } catch (const Error& e) {
+    throw UsageError("--bin " + fmt::format("{:g}", a.bin) + ": " + e.what());
+  }
   std::vector<MotionInput> inputs = collect_motion_inputs(a.inputs);
   if (!a.shard.empty()) inputs = shard_inputs(inputs, shard.first, shard.second);
   if (inputs.empty()) throw Error("no motion files found (BVH, or AMC with its ASF)");
+  {
+    std::vector<std::string> read;  // the arguments (@lists) and every file they name
+    for (const auto& s : a.inputs) read.push_back(!s.empty() && s[0] == '@' ? s.substr(1) : s);
+    for (const auto& in : inputs) {
+      read.push_back(in.motion.string());
+      if (!in.skeleton.empty()) read.push_back(in.skeleton.string());
+    }
+    refuse_output_over_inputs(a.output, read);
+  }
   RigProfile profile_storage;
   LearnOptions opt;
   opt.bin_deg = a.bin;
@@ -56,6 +71,7 @@ int run_learn(const LearnArgs& a) {
     progress.update(static_cast<long long>(r.done));
   };
   const LearnResult result = learn_regions(inputs, opt);
+  progress.finish();  // the summary starts on a line of its own
   if (result.files_ok == 0) throw Error(fmt::format("none of the {} files could be learned", inputs.size()));
   write_region_model(result.model, a.output);
   if (a.json) {
@@ -70,7 +86,7 @@ int run_learn(const LearnArgs& a) {
     for (const auto& h : result.model.joints) j["joints"].push_back(h.joint);
     auto& f = j["failures"] = nlohmann::json::array();
     for (const auto& r : result.failures) f.push_back({{"file", r.input}, {"error", r.error}});
-    std::cout << j.dump(2) << "\n";
+    std::cout << json_text(j) << "\n";
   } else {
     std::cout << fmt::format("learned {} files ({} frames), {} failed, {} joints, profile {}, calibration {} -> {}\n",
                              result.files_ok, result.frames, result.files_failed, result.model.joints.size(),

@@ -4,12 +4,19 @@
 #include <iostream>
 
 #include "cli/common.hpp"
+#include "cli/outputs.hpp"
 #include "vtmotion/learn.hpp"
 
 namespace vtmotion::cli {
 namespace {
 
 int run_merge(const std::vector<std::string>& inputs, const std::string& output) {
+  refuse_output_over_inputs(output, inputs);
+  for (std::size_t i = 0; i < inputs.size(); ++i)
+    for (std::size_t k = 0; k < i; ++k)
+      if (same_file(inputs[i], inputs[k]))
+        std::cerr << "warning: merging the model '" << inputs[k] << "' with itself ('" << inputs[i]
+                  << "' is the same file): its counts are added twice\n";
   RegionModel merged = read_region_model(inputs.at(0));
   for (std::size_t i = 1; i < inputs.size(); ++i) {
     const RegionModel m = read_region_model(inputs[i]);

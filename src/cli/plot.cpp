@@ -1,4 +1,4 @@
-// vtmotion plot [MODEL] -o DIR [--overlay MOTION.bvh] [--joints a,b,...] [--model-mass 0.995]: one heat map
+// vtmotion plot [MODEL] -o DIR [--overlay MOTION.bvh] [--joints a,b,...] [--mass 0.995]: one heat map
 // per joint (SVG) and an index.html in the paper's order.
 #include <fmt/format.h>
 
@@ -9,11 +9,13 @@
 
 #include "cli/arguments.hpp"
 #include "cli/common.hpp"
+#include "cli/outputs.hpp"
 #include "vtmotion/rest_calibration.hpp"
 #include "vtmotion/heatmap.hpp"
 #include "vtmotion/humanoid.hpp"
 #include "vtmotion/humanoid_test.hpp"
 #include "vtmotion/region_model.hpp"
+#include "vtmotion/text.hpp"
 #include "vtmotion/vector_torsion.hpp"
 
 namespace vtmotion::cli {
@@ -47,7 +49,7 @@ std::vector<const JointHistogram*> plot_order(const RegionModel& model, const st
   std::vector<const JointHistogram*> out;
   if (!joints.empty()) {
     for (const auto& name : split_list(joints)) {
-      const JointHistogram* h = model.find(name);
+      const JointHistogram* h = model.find(utf8_from_bytes(name));
       if (!h) {
         std::string known;
         for (const auto& j : model.joints) known += (known.empty() ? "" : ", ") + j.joint;
@@ -193,7 +195,7 @@ int run_plot(const PlotArgs& a) {
     out["mass"] = a.mass;
     out["smoothing_deg"] = a.smoothing;
     out["joints"] = std::move(jj);
-    std::cout << out.dump(2) << "\n";
+    std::cout << json_text(out) << "\n";
     return 0;
   }
   size_t w = 5;
@@ -219,8 +221,9 @@ void setup(CLI::App& app, Runner& run) {
       ->expected(1, 2);
   app.add_option("--profile", a->profile, "rig profile of the --overlay motion: built-in name or JSON file (default: detected)");
   app.add_option("--joints", a->joints, "only these joints, comma-separated (model names), in this order");
-  app.add_option("--model-mass", a->mass, "share of the smoothed counts the feasible region keeps (default 0.995)")
+  app.add_option("--mass", a->mass, "share of the smoothed counts the feasible region keeps (default 0.995; as check --mass)")
       ->check(number_in(1e-9, 1.0));
+  app.add_option("--model-mass", a->mass, "the old name of --mass")->check(number_in(1e-9, 1.0))->group("");  // hidden alias
   app.add_option("--smoothing", a->smoothing, "smoothing kernel's angular standard deviation in degrees (default 2)")
       ->check(number_in(0.0, 45.0));
   app.add_flag("--json", a->json, "print JSON (per joint: file, refs, total, share_of_square, share_of_sphere)");

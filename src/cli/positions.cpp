@@ -1,17 +1,19 @@
 // vtmotion positions FILE [--frames A:B] [-o OUT.csv]: world joint positions as CSV.
 #include "cli/arguments.hpp"
 #include "cli/common.hpp"
+#include "cli/outputs.hpp"
 #include "vtmotion/kinematics.hpp"
 
 namespace vtmotion::cli {
 namespace {
 
 int run_positions(const std::vector<std::string>& inputs, const std::string& frames, const std::string& output, bool end_sites) {
+  refuse_output_over_inputs(output, inputs);
   const MotionFile m = load_motion(inputs);
   const Skeleton& sk = m.skeleton;
-  FrameRange range;
-  if (!frames.empty()) range = frame_range_argument(frames, false);
-  range = resolve(range, m.motion.frame_count);
+  // All frames by default: none of a valid 0-frame file (a header-only CSV); an explicit range must exist.
+  FrameRange range{0, m.motion.frame_count, 1};
+  if (!frames.empty()) range = resolve(frame_range_argument(frames, false), m.motion.frame_count);
   std::string csv = "frame,joint,x,y,z\n";
   csv.reserve(static_cast<size_t>(range.end - range.begin) * sk.joint_count() * 48);
   KinematicsWorkspace<double> ws;
@@ -25,7 +27,7 @@ int run_positions(const std::vector<std::string>& inputs, const std::string& fra
     const std::string fs = std::to_string(f);
     csv += fs;
     csv += ',';
-    csv += name;
+    append_csv_field(csv, name);
     for (int a = 0; a < 3; ++a) {
       csv += ',';
       append_number(csv, p[a]);

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/common.hpp"
+#include "cli/outputs.hpp"
 #include "vtmotion/error.hpp"
 #include "vtmotion/humanoid_test.hpp"
 #include "vtmotion/vector_torsion.hpp"
@@ -35,7 +36,7 @@ int run_refs(const std::vector<std::string>& inputs, bool json, const std::strin
       o["canonical"] = canon(r.joint).empty() ? nlohmann::json(nullptr) : nlohmann::json(canon(r.joint));
       list.push_back(std::move(o));
     }
-    std::cout << list.dump(2) << "\n";
+    std::cout << json_text(list) << "\n";
     return 0;
   }
   std::cout << fmt::format("file     {}\nprofile  {} ({} of 18 paper joints mapped)\ntable    {}\n\n", m.source,

@@ -8,7 +8,9 @@
 
 #include "cli/arguments.hpp"
 #include "cli/common.hpp"
+#include "cli/outputs.hpp"
 #include "vtmotion/filmstrip.hpp"
+#include "vtmotion/text.hpp"
 
 namespace vtmotion::cli {
 namespace {
@@ -41,6 +43,7 @@ std::vector<FilmstripView> parse_views(const std::string& text) {
 }
 
 int run_render(const RenderArgs& a) {
+  refuse_output_over_inputs(a.output, a.inputs);
   const MotionFile m = load_motion(a.inputs);
   FilmstripOptions o;
   if (!a.frames.empty()) {
@@ -49,7 +52,8 @@ int run_render(const RenderArgs& a) {
   }
   o.views = parse_views(a.views);
   if (!a.highlight.empty()) {
-    o.highlight_joint = m.skeleton.find(a.highlight);
+    // Names were read as UTF-8 (outputs.hpp): the argument is taken the same way.
+    o.highlight_joint = m.skeleton.find(utf8_from_bytes(a.highlight));
     if (!o.highlight_joint) throw Error("--highlight: the skeleton has no joint named '" + a.highlight + "'");
   }
   if (!a.up.empty()) {
@@ -79,7 +83,7 @@ int run_render(const RenderArgs& a) {
     j["width_px"] = f.width_px;
     j["height_px"] = f.height_px;
     j["bytes"] = f.svg.size();
-    info << j.dump(2) << "\n";
+    info << json_text(j) << "\n";
   } else {
     info << fmt::format("wrote {}: {} frames x {} views, {} bones per figure, up axis {}, floor {:.4g}, {:.0f}x{:.0f} px, {} bytes\n",
                         a.output.empty() ? "-" : a.output, f.frames.size(), o.views.size(), f.bones_per_figure,

@@ -1,10 +1,14 @@
 // vtmotion validate: learn regions on some CMU subjects, measure them on held-out subjects and on
 // random postures, and report region sizes and left/right symmetry.
+#include <fmt/format.h>
+
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "cli/arguments.hpp"
 #include "cli/common.hpp"
+#include "cli/outputs.hpp"
+#include "vtmotion/text.hpp"
 #include "vtmotion/validate.hpp"
 
 namespace vtmotion::cli {
@@ -24,10 +28,20 @@ struct Args {
 
 int run_validate(const Args& a) {
   if (a.data.empty()) throw Error("give the motion folder with --data DIR (for example shared/data/cmu-mb)");
+  try {  // validate learns the paper's joints: their model must fit the size limit (fail before any work)
+    check_model_size(a.bin_deg, paper_joint_order().size());
+  } catch (const Error& e) {
+    throw UsageError("--bin " + fmt::format("{:g}", a.bin_deg) + ": " + e.what());
+  }
   for (const auto& s : a.test_subjects)
     if (std::find(a.train_subjects.begin(), a.train_subjects.end(), s) != a.train_subjects.end())
       throw Error("subject " + s + " is both a training and a held-out subject");
   const std::vector<MotionInput> all = collect_motion_inputs({a.data});
+  if (!a.output.empty()) {
+    std::vector<std::string> read{a.data};
+    for (const auto& in : all) read.push_back(in.motion.string());
+    refuse_output_over_inputs(a.output, read);
+  }
   const std::vector<MotionInput> test = select_subjects(all, a.test_subjects);
   std::vector<MotionInput> train;
   if (a.train_subjects.empty()) {  // every subject not held out
@@ -47,8 +61,9 @@ int run_validate(const Args& a) {
   o.region.smoothing_deg = a.smoothing_deg;
   o.threads = a.threads;
   const ValidationReport report = validate_regions(train, test, o);
-  if (!a.output.empty()) write_output(a.output, validation_markdown(report));
-  std::cout << (a.json ? validation_json(report) : validation_text(report));
+  // Subjects and file names are bytes: written as UTF-8 (text.hpp).
+  if (!a.output.empty()) write_output(a.output, utf8_from_bytes(validation_markdown(report)));
+  std::cout << (a.json ? validation_json(report) : utf8_from_bytes(validation_text(report)));
   return 0;
 }
 

@@ -209,7 +209,7 @@ RestCalibration rest_calibration(const Skeleton& skeleton, const HumanoidMapping
   if (c.standing || !motion || motion->frame_count < 1 || motion->channel_count != skeleton.channel_count()) return c;
   RestCalibration first = posture_calibration(world_positions(skeleton, *motion, FrameRange{0, 1, 1}), mapping, refs);
   if (!first.standing) {
-    c.reason += "; so does frame 0";
+    c.reason += "; nor does frame 0";
     return c;
   }
   first.source = "frame 0";

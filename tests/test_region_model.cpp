@@ -235,7 +235,12 @@ TEST(RegionModel, MergeAddsCounts) {
   b.provenance.inputs = {"c.amc"};
   JointHistogram& extra = b.get_or_add("Neck", {"Spine1", "Spine", "Hips"}, true);
   extra.counts[3] = 5;
+  // Both hold 2^64 - 6 in one LeftForeArm cell: their sum does not fit, and a failed merge changes nothing.
+  EXPECT_THROW(a.merge(b), Error);
+  EXPECT_EQ(a.find("Neck"), nullptr);
+  b.find("LeftForeArm")->counts[5 * 36 + 35] = 0;
   a.merge(b);
+  EXPECT_EQ(a.find("LeftForeArm")->counts[5 * 36 + 35], 18446744073709551615ull - 5);
   EXPECT_EQ(a.find("Head")->counts[17 * 36 + 18], 80u);
   EXPECT_EQ(a.find("Neck")->counts[3], 5u);
   EXPECT_EQ(a.profile, "cmu-asf,cmu-mb");

@@ -55,7 +55,7 @@ void check_model_size(double bin_deg, std::size_t joints) {
   std::snprintf(bin, sizeof bin, "%g", bin_deg);
   std::snprintf(smallest, sizeof smallest, "%g", smallest_bin_deg(joints));
   throw ModelSizeError("a model of " + std::to_string(joints) + " joints with " + bin + "-degree cells has " +
-                       std::to_string(cells) + " cells per joint, more than the limit of 2^26 cells in all; the "
+                       std::to_string(cells) + " cells per joint: they exceed the limit of 2^26 cells in all; the "
                        "smallest bin for " + std::to_string(joints) + " joints is " + smallest + " degrees");
 }
 

@@ -10,6 +10,7 @@
 
 #include "test_data.hpp"
 #include "vtmotion/bvh.hpp"
+#include "vtmotion/check.hpp"
 #include "vtmotion/learn.hpp"
 
 using namespace vtmotion;

@@ -17,6 +17,7 @@
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/kinematics.hpp"
 #include "vtmotion/error.hpp"
+#include "vtmotion/check.hpp"
 #include "vtmotion/learn.hpp"
 #include "vtmotion/region_model.hpp"
 #include "vtmotion/region_penalty.hpp"

@@ -1,6 +1,6 @@
 #pragma once
-// Regions from motions: learning a RegionModel from many files (thread pool, shards) and checking a
-// motion against a model. The angle pipeline: parse, map_humanoid, canonical references (the paper's
+// Regions from motions: learning a RegionModel from many files (thread pool, shards); checking a
+// motion against a model is in check.hpp. The angle pipeline: parse, map_humanoid, canonical references (the paper's
 // Table I on any mapped rig), forward kinematics, frame_angles, histogram.
 #include <cstdint>
 #include <filesystem>
@@ -99,58 +99,5 @@ LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOpt
 void sort_model_joints(RegionModel& model);
 // Current UTC time as ISO 8601 ("2026-01-02T03:04:05Z").
 std::string utc_timestamp();
-
-// ---------------------------------------------------------------------------------------------
-// Checking a motion against a model
-
-// The regions of every joint of a model, built once.
-struct FeasibleRegions {
-  std::vector<std::string> joints;
-  std::vector<FeasibleRegion> regions;
-  const FeasibleRegion* find(const std::string& joint) const;
-};
-FeasibleRegions build_feasible_regions(const RegionModel& model, const FeasibleRegionOptions& options = {});
-
-struct CheckOptions {
-  int worst = 5;                        // worst frames kept per joint
-  FeasibleRegionOptions region;
-  const RigProfile* profile = nullptr;  // force a profile; nullptr = the best built-in
-  // Without a profile, refuse a skeleton that fails the humanoid test (humanoid_test.hpp); false for
-  // motions made on a skeleton already tested (validate's random postures).
-  bool humanoid_test = true;
-};
-
-struct WorstFrame {
-  int frame = 0;
-  double zeta_deg = 0, omega_deg = 0;
-  double distance_deg = 0;  // distance_outside_deg
-};
-
-struct JointCheck {
-  std::string joint;      // model (canonical) name
-  std::string rig_joint;  // the motion's own joint name
-  int frames = 0;         // frames checked (all frames of the motion)
-  int outside_frames = 0;
-  int undefined_frames = 0;  // angles undefined (NaN): counted neither inside nor outside
-  double outside_share = 0;  // outside_frames / frames
-  double max_distance_deg = 0;
-  std::vector<WorstFrame> worst;  // largest distances first, at most CheckOptions::worst
-};
-
-struct CheckResult {
-  std::string profile;  // the rig profile that mapped the motion
-  int frames = 0;
-  std::vector<JointCheck> joints;     // model order
-  int frames_outside = 0;             // frames with at least one checked joint outside
-  double whole_body_outside_share = 0;
-  std::vector<std::string> not_checked;  // model joints the motion lacks (or with other references)
-  std::string calibration;  // how the angles were calibrated, for people ("rest pose, 10 of 18 joints")
-};
-
-// Throws Error when no joint of the model can be checked on this skeleton, or (no profile given) when
-// it fails the humanoid test.
-CheckResult check_motion(const MotionFile& motion, const RegionModel& model, const FeasibleRegions& regions,
-                         const CheckOptions& options = {});
-CheckResult check_motion(const MotionFile& motion, const RegionModel& model, const CheckOptions& options = {});
 
 }  // namespace vtmotion

@@ -24,7 +24,7 @@
 
 namespace vtmotion {
 
-struct FeasibleRegions;  // learn.hpp
+struct FeasibleRegions;  // check.hpp
 
 inline constexpr double kNotMeasured = std::numeric_limits<double>::quiet_NaN();
 

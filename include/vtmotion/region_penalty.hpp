@@ -27,6 +27,7 @@
 
 #include "vtmotion/region_model.hpp"
 #include "vtmotion/rest_calibration.hpp"
+#include "vtmotion/vector_torsion.hpp"
 
 namespace vtmotion {
 
@@ -52,10 +53,8 @@ T smootherstep(const T& t) {
 }
 }  // namespace penalty_detail
 
-// The direction (unit vector in the reference frame above) of a (zeta, omega) pair, degrees.
-Eigen::Vector3d direction_from_vector_torsion(double zeta_deg, double omega_deg);
-// The inverse; omega is 0 at the poles (where it is undefined). u need not be unit; u != 0.
-void vector_torsion_from_direction(const Eigen::Vector3d& u, double& zeta_deg, double& omega_deg);
+// direction_from_vector_torsion and vector_torsion_from_direction (the direction u above of a (zeta,
+// omega) pair and back) are declared in vector_torsion.hpp.
 
 // Bone direction of v in the reference frame of (r3, r2, r1), not normalised (its length is |x(v) - x(r1)|).
 // frame_sine = |b1 x b2| / (|b1| |b2|), the sine of the angle between b1 = x(r2) - x(r3) and

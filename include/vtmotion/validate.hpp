@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "vtmotion/check.hpp"
 #include "vtmotion/learn.hpp"
 #include "vtmotion/region_model.hpp"
 

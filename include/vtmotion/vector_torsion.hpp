@@ -37,6 +37,15 @@ Eigen::Vector3d place_from_vector_torsion(const Eigen::Vector3d& x_r3, const Eig
                                           const Eigen::Vector3d& x_r1, double zeta_deg, double omega_deg,
                                           double length);
 
+// The bone direction of a (zeta, omega) pair (degrees) as a unit vector in the joint's reference frame
+//   e_z = (x(r1) - x(r2)) / |.|, e_x = part of x(r3) - x(r2) perpendicular to e_z, e_y = e_z x e_x:
+//   u = (sin(180 - zeta) cos(omega), sin(180 - zeta) sin(omega), cos(180 - zeta)),
+// so zeta = 180 is the straight chain (u = e_z) and zeta = 0 folds back (u = -e_z).
+Eigen::Vector3d direction_from_vector_torsion(double zeta_deg, double omega_deg);
+// The inverse: zeta = atan2(|u_xy|, -u_z), omega = atan2(u_y, u_x) in [0, 360); omega is 0 at the poles
+// (where it is undefined). u need not be unit; u != 0.
+void vector_torsion_from_direction(const Eigen::Vector3d& u, double& zeta_deg, double& omega_deg);
+
 // The three reference joints of an analysed joint (indices into the skeleton).
 struct ReferenceJoints {
   int joint = -1;

@@ -9,7 +9,7 @@
 #include "cli/common.hpp"
 #include "cli/outputs.hpp"
 #include "cli/region_options.hpp"
-#include "vtmotion/learn.hpp"
+#include "vtmotion/check.hpp"
 
 namespace vtmotion::cli {
 namespace {

@@ -11,6 +11,7 @@
 #include "cli/common.hpp"
 #include "cli/region_options.hpp"
 #include "vtmotion/body_scale.hpp"
+#include "vtmotion/check.hpp"
 #include "vtmotion/filmstrip.hpp"
 #include "vtmotion/learn.hpp"
 #include "vtmotion/retarget.hpp"

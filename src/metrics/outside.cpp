@@ -7,6 +7,7 @@
 
 #include "metrics/internal.hpp"
 #include "vtmotion/error.hpp"
+#include "vtmotion/check.hpp"
 #include "vtmotion/learn.hpp"
 #include "vtmotion/metrics.hpp"
 #include "vtmotion/rest_calibration.hpp"

@@ -10,6 +10,7 @@
 #include "metrics/internal.hpp"
 #include "vtmotion/error.hpp"
 #include "vtmotion/kinematics.hpp"
+#include "vtmotion/check.hpp"
 #include "vtmotion/learn.hpp"
 #include "vtmotion/metrics.hpp"
 

@@ -1,4 +1,4 @@
-// Learning region models from motion files, and checking motions against them.
+// Learning region models from motion files.
 #include "vtmotion/learn.hpp"
 
 #include <algorithm>
@@ -19,6 +19,7 @@
 #include "vtmotion/humanoid_test.hpp"
 #include "vtmotion/kinematics.hpp"
 #include "vtmotion/rest_calibration.hpp"
+#include "regions/angle_pass.hpp"
 
 namespace vtmotion {
 
@@ -196,83 +197,6 @@ std::vector<ModelJoint> model_joints(const Skeleton& skeleton, const HumanoidMap
   return out;
 }
 
-namespace {
-
-// Per-motion state reused across frames: no allocation per frame. Forward kinematics runs only over
-// the joints the angles need (the analysed joints, their references and their ancestors), and composes
-// rotations only for joints with a needed child: on the CMU rig 23 of 31 joints, on Mixamo 25 of 67.
-// Same arithmetic as forward_kinematics_fast (checked by the tests against it).
-struct AngleRunner {
-  std::vector<ReferenceJoints> refs;
-  std::vector<double> zeta, omega;
-  std::vector<int> needed;          // ascending joint indices (parents before children)
-  std::vector<char> needs_rotation;  // per joint
-  std::vector<Eigen::Matrix3d> world_from_joint;
-  std::vector<Eigen::Vector3d> position;
-  AngleRunner(const Skeleton& sk, const std::vector<ModelJoint>& joints) {
-    const int n = sk.joint_count();
-    std::vector<char> need(n, 0);
-    for (const auto& a : joints) {
-      refs.push_back(a.refs);
-      for (int j : {a.refs.joint, a.refs.refs[0], a.refs.refs[1], a.refs.refs[2]})
-        for (int k = j; k >= 0 && !need[k]; k = sk.parent(k)) need[k] = 1;
-    }
-    needs_rotation.assign(n, 0);
-    for (int i = 0; i < n; ++i) {
-      if (!need[i]) continue;
-      needed.push_back(i);
-      if (sk.parent(i) >= 0) needs_rotation[sk.parent(i)] = 1;
-    }
-    zeta.resize(refs.size());
-    omega.resize(refs.size());
-    world_from_joint.assign(n, Eigen::Matrix3d::Identity());
-    position.assign(n, Eigen::Vector3d::Zero());
-  }
-  void frame(const Skeleton& sk, const double* channels) {
-    for (int i : needed) {
-      const Joint& j = sk.joint(i);
-      const JointLayout& l = sk.layout(i);
-      Eigen::Vector3d t = j.offset;
-      if (l.has_position())
-        for (int a = 0; a < 3; ++a)
-          if (l.position_channel[a] >= 0) t[a] = channels[l.position_channel[a]];
-      if (j.parent < 0) {
-        position[i] = t;
-      } else {
-        position[i].noalias() = position[j.parent] + world_from_joint[j.parent] * t;
-      }
-      if (!needs_rotation[i]) continue;
-      Eigen::Matrix3d& w = world_from_joint[i];
-      if (j.parent < 0) w.setIdentity();
-      else w = world_from_joint[j.parent];
-      for (int k = 0; k < l.rotation_count; ++k) {
-        const double v = channels[l.rotation_channel[k]];
-        if (v == 0.0) continue;
-        double sn, cs;
-        sincos(v * (M_PI / 180.0), &sn, &cs);
-        right_multiply_axis(w, l.rotation_axis[k], cs, sn);
-      }
-    }
-    frame_angles(refs, position.data(), zeta.data(), omega.data());
-    if (calibration)
-      for (std::size_t k = 0; k < refs.size(); ++k) calibration->apply(k, zeta[k], omega[k]);
-  }
-  // Set (for models learned with rest_calibration) by the caller; entries follow `refs`.
-  const RestCalibration* calibration = nullptr;
-};
-
-// The calibration a model's angles need on this skeleton, or nullopt for a model of raw angles.
-std::optional<RestCalibration> calibration_for(const RegionModel& model, const MotionFile& motion,
-                                               const HumanoidMapping& mapping, const std::vector<ModelJoint>& joints) {
-  if (model.calibration.empty()) return std::nullopt;
-  if (model.calibration != kRestCalibrationName) throw Error("unknown model calibration '" + model.calibration + "'");
-  std::vector<ReferenceJoints> refs;
-  for (const auto& a : joints) refs.push_back(a.refs);
-  return rest_calibration(motion.skeleton, mapping, refs, &motion.motion);
-}
-
-}  // namespace
-
 std::uint64_t add_motion_to_model(RegionModel& model, const MotionFile& motion, const HumanoidMapping& mapping,
                                   bool all_joints) {
   const Skeleton& sk = motion.skeleton;
@@ -288,10 +212,10 @@ std::uint64_t add_motion_to_model(RegionModel& model, const MotionFile& motion, 
     if (const JointHistogram* h = model.find(a.name); h && (h->refs != a.ref_names || h->buildable != a.refs.buildable))
       throw Error("joint " + a.name + ": references " + a.ref_names[0] + ", " + a.ref_names[1] + ", " + a.ref_names[2] +
                   " here but " + h->refs[0] + ", " + h->refs[1] + ", " + h->refs[2] + " in the model");
-  const std::optional<RestCalibration> calibration = calibration_for(model, motion, mapping, joints);  // may throw
+  const std::optional<RestCalibration> calibration = detail::model_calibration_for(model, motion, mapping, joints);  // may throw
   std::vector<JointHistogram*> hist;
   for (const auto& a : joints) hist.push_back(&model.get_or_add(a.name, a.ref_names, a.refs.buildable));
-  AngleRunner run(sk, joints);
+  detail::AngleRunner run(sk, joints);
   if (calibration) run.calibration = &*calibration;
   for (int f = 0; f < motion.motion.frame_count; ++f) {
     run.frame(sk, motion.motion.frame(f).data());
@@ -398,106 +322,6 @@ LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOpt
   pv.tool_version = VTMOTION_VERSION;
   sort_model_joints(result.model);
   return result;
-}
-
-// ---------------------------------------------------------------------------------------------
-
-const FeasibleRegion* FeasibleRegions::find(const std::string& joint) const {
-  for (std::size_t i = 0; i < joints.size(); ++i)
-    if (joints[i] == joint) return &regions[i];
-  return nullptr;
-}
-
-FeasibleRegions build_feasible_regions(const RegionModel& model, const FeasibleRegionOptions& options) {
-  FeasibleRegions r;
-  for (const auto& h : model.joints) {
-    r.joints.push_back(h.joint);
-    r.regions.emplace_back(h, model, options);
-  }
-  return r;
-}
-
-CheckResult check_motion(const MotionFile& motion, const RegionModel& model, const FeasibleRegions& regions,
-                         const CheckOptions& options) {
-  const Skeleton& sk = motion.skeleton;
-  if (motion.motion.channel_count != sk.channel_count())
-    throw Error("motion has " + std::to_string(motion.motion.channel_count) + " channels, skeleton " +
-                std::to_string(sk.channel_count()));
-  const HumanoidMapping mapping =
-      options.humanoid_test ? map_tested_humanoid(motion, options.profile) : map_humanoid(sk, options.profile);
-  bool need_all = false;
-  for (const auto& h : model.joints) need_all = need_all || !is_paper_joint(h.joint);
-  const std::vector<ModelJoint> available = model_joints(sk, mapping, need_all);
-  CheckResult result;
-  result.profile = mapping.profile;
-  result.frames = motion.motion.frame_count;
-  std::vector<ModelJoint> matched;
-  std::vector<const FeasibleRegion*> region_of;
-  for (const auto& h : model.joints) {
-    auto it = std::find_if(available.begin(), available.end(), [&](const ModelJoint& a) { return a.name == h.joint; });
-    const FeasibleRegion* region = regions.find(h.joint);
-    if (it == available.end() || it->ref_names != h.refs || !region) {
-      result.not_checked.push_back(h.joint);
-      continue;
-    }
-    matched.push_back(*it);
-    region_of.push_back(region);
-    JointCheck jc;
-    jc.joint = h.joint;
-    jc.rig_joint = sk.joint(it->refs.joint).name;
-    jc.frames = result.frames;
-    result.joints.push_back(std::move(jc));
-  }
-  if (matched.empty())
-    throw Error("no joint of the model can be checked on this skeleton (profile " +
-                (mapping.profile.empty() ? std::string("none") : mapping.profile) + ")");
-  const std::optional<RestCalibration> calibration = calibration_for(model, motion, mapping, matched);
-  if (!calibration) {
-    result.calibration = "none (the model holds uncalibrated angles)";
-  } else if (!calibration->standing) {
-    result.calibration = "none: " + calibration->reason;
-  } else {
-    result.calibration = calibration->source + ", " + std::to_string(calibration->calibrated_count()) + " of " +
-                         std::to_string(matched.size()) + " joints" +
-                         (calibration->reason.empty() ? std::string() : " (the rest pose is not standing: " + calibration->reason + ")");
-  }
-  AngleRunner run(sk, matched);
-  if (calibration) run.calibration = &*calibration;
-  std::vector<std::vector<WorstFrame>> outside(matched.size());
-  for (int f = 0; f < motion.motion.frame_count; ++f) {
-    run.frame(sk, motion.motion.frame(f).data());
-    bool any = false;
-    for (std::size_t k = 0; k < matched.size(); ++k) {
-      const double z = run.zeta[k], w = run.omega[k];
-      JointCheck& jc = result.joints[k];
-      const double d = region_of[k]->distance_outside_deg(z, w);
-      if (std::isnan(d)) {
-        ++jc.undefined_frames;
-      } else if (d > 0.0 || !region_of[k]->contains(z, w)) {
-        ++jc.outside_frames;
-        any = true;
-        jc.max_distance_deg = std::max(jc.max_distance_deg, d);
-        outside[k].push_back({f, z, w, d});
-      }
-    }
-    if (any) ++result.frames_outside;
-  }
-  for (std::size_t k = 0; k < matched.size(); ++k) {
-    JointCheck& jc = result.joints[k];
-    jc.outside_share = jc.frames > 0 ? static_cast<double>(jc.outside_frames) / jc.frames : 0.0;
-    auto& o = outside[k];
-    const std::size_t keep = std::min<std::size_t>(o.size(), static_cast<std::size_t>(std::max(0, options.worst)));
-    std::partial_sort(o.begin(), o.begin() + static_cast<std::ptrdiff_t>(keep), o.end(), [](const WorstFrame& a, const WorstFrame& b) {
-      return a.distance_deg != b.distance_deg ? a.distance_deg > b.distance_deg : a.frame < b.frame;
-    });
-    jc.worst.assign(o.begin(), o.begin() + static_cast<std::ptrdiff_t>(keep));
-  }
-  result.whole_body_outside_share = result.frames > 0 ? static_cast<double>(result.frames_outside) / result.frames : 0.0;
-  return result;
-}
-
-CheckResult check_motion(const MotionFile& motion, const RegionModel& model, const CheckOptions& options) {
-  return check_motion(motion, model, build_feasible_regions(model, options.region), options);
 }
 
 }  // namespace vtmotion

@@ -41,25 +41,6 @@ Eigen::Vector3d face_direction(int face, double s, double t) {
 
 }  // namespace
 
-Eigen::Vector3d direction_from_vector_torsion(double zeta_deg, double omega_deg) {
-  const double polar = (180.0 - zeta_deg) / kDegPerRad;
-  const double az = omega_deg / kDegPerRad;
-  return {std::sin(polar) * std::cos(az), std::sin(polar) * std::sin(az), std::cos(polar)};
-}
-
-void vector_torsion_from_direction(const Eigen::Vector3d& u, double& zeta_deg, double& omega_deg) {
-  const double r_xy = std::hypot(u.x(), u.y());
-  zeta_deg = std::atan2(r_xy, -u.z()) * kDegPerRad;
-  if (r_xy == 0.0) {
-    omega_deg = 0.0;
-    return;
-  }
-  double w = std::atan2(u.y(), u.x()) * kDegPerRad;
-  if (w < 0.0) w += 360.0;
-  if (w >= 360.0) w -= 360.0;
-  omega_deg = w;
-}
-
 RegionDistanceField::RegionDistanceField(std::vector<std::uint8_t> inside, int zeta_bins, int omega_bins, double bin_deg,
                                          const RegionDistanceFieldOptions& options)
     : zeta_bins_(zeta_bins), omega_bins_(omega_bins), bin_deg_(bin_deg), inside_(std::move(inside)) {

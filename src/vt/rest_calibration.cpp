@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "vtmotion/kinematics.hpp"
-#include "vtmotion/region_penalty.hpp"
+#include "vtmotion/vector_torsion.hpp"
 
 namespace vtmotion {
 

@@ -105,4 +105,23 @@ MotionAngles motion_angles(const Skeleton& skeleton, const Motion& motion, std::
   return out;
 }
 
+Eigen::Vector3d direction_from_vector_torsion(double zeta_deg, double omega_deg) {
+  const double polar = (180.0 - zeta_deg) / kDeg;
+  const double az = omega_deg / kDeg;
+  return {std::sin(polar) * std::cos(az), std::sin(polar) * std::sin(az), std::cos(polar)};
+}
+
+void vector_torsion_from_direction(const Eigen::Vector3d& u, double& zeta_deg, double& omega_deg) {
+  const double r_xy = std::hypot(u.x(), u.y());
+  zeta_deg = std::atan2(r_xy, -u.z()) * kDeg;
+  if (r_xy == 0.0) {
+    omega_deg = 0.0;
+    return;
+  }
+  double w = std::atan2(u.y(), u.x()) * kDeg;
+  if (w < 0.0) w += 360.0;
+  if (w >= 360.0) w -= 360.0;
+  omega_deg = w;
+}
+
 }  // namespace vtmotion

@@ -204,7 +204,9 @@ TEST(RegionModel, RejectsWrongFiles) {
   expect_error("[1,2,3]", "a region model is a JSON object");
   expect_error("", "invalid JSON");
   expect_error(with("\"vtmotion-regions\"", "\"something\""), "not a vtmotion region model");
-  expect_error(with("\"version\": 1", "\"version\": 2"), "format version 2 is not supported");
+  // Version 2 (tolerances) is read too; the next one is not.
+  expect_error(with("\"version\": 1", "\"version\": 3"), "format version 3 is not supported");
+  expect_error(with("\"version\": 1", "\"version\": 0"), "format version 0 is not supported");
   expect_error(with("\"bin_deg\": 10", "\"bin_deg\": 7"), "bin size must divide 180");
   expect_error(with("\"zeta_bins\": 18", "\"zeta_bins\": 17"), "does not match bin_deg");
   expect_error(with("\"total\": 48", "\"total\": 49"), "differs from the sum");

@@ -2,6 +2,7 @@
 // what the command in constraints/README.md rebuilds from the shared CMU data.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "vtmotion/learn.hpp"
@@ -58,5 +59,22 @@ TEST(ShippedModel, RebuildsFromSharedData) {
     EXPECT_EQ(rebuilt.model.joints[k].joint, shipped.joints[k].joint);
     EXPECT_EQ(rebuilt.model.joints[k].refs, shipped.joints[k].refs);
     EXPECT_TRUE(rebuilt.model.joints[k].counts == shipped.joints[k].counts) << shipped.joints[k].joint;
+    EXPECT_EQ(rebuilt.model.joints[k].tolerance, shipped.joints[k].tolerance) << shipped.joints[k].joint;
+  }
+  EXPECT_EQ(rebuilt.model.tolerance_fit.subjects, shipped.tolerance_fit.subjects);
+  EXPECT_EQ(rebuilt.model.tolerance_fit.method, shipped.tolerance_fit.method);
+}
+
+TEST(ShippedModel, HasTolerancesFittedOnEveryPerson) {
+  const RegionModel m = read_region_model(kShippedModel);
+  EXPECT_EQ(m.tolerance_fit.method, kToleranceMethod);
+  // The 14 CMU subjects of cmu-mb and cmu-asfamc (02 and 49 are in both).
+  EXPECT_EQ(m.tolerance_fit.subjects, (std::vector<std::string>{"01", "02", "03", "05", "06", "07", "08", "10", "16", "26",
+                                                                "27", "29", "32", "49"}));
+  for (const auto& h : m.joints) {
+    EXPECT_GE(h.tolerance.zeta_deg, 0.0) << h.joint;
+    EXPECT_LE(h.tolerance.zeta_deg, 20.0) << h.joint;
+    EXPECT_LE(h.tolerance.omega_deg, 180.0) << h.joint;
+    EXPECT_EQ(std::fmod(h.tolerance.omega_deg, m.bin_deg()), 0.0) << h.joint;
   }
 }

@@ -19,6 +19,10 @@ struct HeatmapInput {
   int zeta_bins = 90, omega_bins = 180;
   std::vector<std::uint64_t> counts;  // zeta_bins * omega_bins, counts[z * omega_bins + w]
   std::vector<std::uint8_t> inside;   // same layout, the feasible cells; empty = no outline
+  // The region's core before its tolerance widened it (same layout): when given and different from
+  // `inside`, the core is outlined solid, the widened region dashed and the band between them shaded.
+  std::vector<std::uint8_t> core_inside;
+  std::string tolerance_label;        // e.g. "tolerance 4 deg zeta, 30 deg omega", shown in the caption
   std::optional<double> share_of_square, share_of_sphere;  // shown under the plot, in [0, 1]
   std::optional<double> mass;                              // the kept mass share, for the caption
   // (zeta, omega) in degrees, in time order; a NaN in either breaks the line.
@@ -38,7 +42,8 @@ struct Heatmap {
   std::uint64_t max_count = 0, total = 0;
   int runs = 0;              // merged equal-colour runs along zeta (one path segment each)
   int colours_used = 0;      // distinct colour levels (one <path> each)
-  int outline_segments = 0;  // merged straight pieces of the outline
+  int outline_segments = 0;  // merged straight pieces of the outline (of the core when there is a band)
+  bool tolerance_band = false;  // a tolerance band was drawn
   int trajectory_pieces = 0;
 };
 

@@ -78,12 +78,21 @@ struct LearnOptions {
   // Learn calibrated angles (rest_calibration.hpp; the model's calibration is set to
   // kRestCalibrationName). false: Table I's frames as they are, the paper's raw angles.
   bool rest_calibration = true;
+  // Fit each joint's tolerance by leave-one-subject-out over the people of the inputs (motion_subject;
+  // region_model.hpp's fit_region_tolerance) with `region` and `tolerance`. false: regions are the
+  // cores alone (the paper's), the model is written as format version 1.
+  bool fit_tolerance = true;
+  FeasibleRegionOptions region;
+  ToleranceFitOptions tolerance;
   // Called after every file, one call at a time (from the worker threads).
   std::function<void(const LearnFileReport&)> on_file;
 };
 
 struct LearnResult {
   RegionModel model;
+  std::vector<std::string> subjects;              // the people learned from, sorted
+  std::vector<RegionModel> subject_models;        // one per subject (same order), kept for reports
+  std::vector<ToleranceFitResult> tolerances;     // per joint of model (empty without fit_tolerance)
   std::uint64_t files_ok = 0, files_failed = 0, frames = 0;
   std::vector<LearnFileReport> failures;  // in input order
 };
@@ -94,6 +103,10 @@ struct LearnResult {
 // are ordered paper joints first (paper_joint_order), then canonical_joint_names order, then by name;
 // provenance.inputs lists the files learned in input order. Date and tool version are set.
 LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOptions& options = {});
+
+// The person a motion belongs to, as CMU names its files: the file name's part before the first '_'
+// ("02_01.bvh" and "02_01.amc" -> "02"), else the whole stem ("Xia_normal" -> "Xia", "walk" -> "walk").
+std::string motion_subject(const std::filesystem::path& motion);
 
 // Sorts a model's joints as learn_regions does (paper joints first).
 void sort_model_joints(RegionModel& model);

@@ -12,14 +12,36 @@
 
 namespace vtmotion {
 
+// How far a joint's feasible region reaches beyond the cells its counts make dense (format version 2):
+// the region cut from the histogram (the "core") is widened to every cell within zeta_deg rows and
+// omega_deg columns (omega wrapping) of a core cell. Fitted when learning by leave-one-subject-out
+// (fit_region_tolerance): the widening the regions of the other people needed to hold each held-out
+// person. 0, 0 = the core alone (the paper's regions; version-1 models).
+struct RegionTolerance {
+  double zeta_deg = 0.0, omega_deg = 0.0;
+  bool empty() const { return zeta_deg <= 0.0 && omega_deg <= 0.0; }
+  bool operator==(const RegionTolerance&) const = default;
+};
+
 // One joint's histogram: zeta in [0, 180] on rows, omega in [0, 360) on columns (wrapping).
 struct JointHistogram {
   std::string joint;               // canonical name where the rig is mapped, else the rig's name
   std::array<std::string, 3> refs;  // same naming
   bool buildable = false;
   std::vector<std::uint64_t> counts;  // zeta_bins * omega_bins, row-major: counts[z * omega_bins + w]
+  RegionTolerance tolerance;          // widening of the region beyond its core (see above)
   std::uint64_t total() const;
 };
+
+// How a model's tolerances were fitted ("" method = none).
+struct ToleranceFit {
+  std::string method;                // kToleranceMethod, or "" (no tolerance: the paper's regions)
+  double share = 0;                  // share of a held-out person's joint-frames the widened region must hold
+  double subject_share = 0;          // share of the held-out people that must reach `share`
+  double mass = 0, smoothing_deg = 0;  // the region options the core was cut with
+  std::vector<std::string> subjects;   // the people (file-name prefix before '_') learned from
+};
+inline constexpr const char* kToleranceMethod = "leave-one-subject-out-1";
 
 struct ModelProvenance {
   std::vector<std::string> inputs;  // files learned from
@@ -32,7 +54,9 @@ struct ModelProvenance {
 
 class RegionModel {
  public:
-  static constexpr int kFormatVersion = 1;
+  // Version 2 adds per-joint tolerances ("tolerance") and the model's "tolerance_fit"; models without
+  // tolerances are still written as version 1, and both versions are read.
+  static constexpr int kFormatVersion = 2;
   explicit RegionModel(double bin_deg = 2.0);
 
   double bin_deg() const { return bin_deg_; }
@@ -51,6 +75,7 @@ class RegionModel {
   // measure a motion the way its model was learned.
   std::string calibration;
   ModelProvenance provenance;
+  ToleranceFit tolerance_fit;
   // A deque, so the references get_or_add returns stay valid while more joints are added.
   std::deque<JointHistogram> joints;
 
@@ -60,7 +85,9 @@ class RegionModel {
   // Adds counts of another model with the same bin size; throws Error otherwise (also when a joint's
   // references differ). Joints new to this model are appended in the other's order; provenance adds up
   // (inputs concatenated), profiles are joined as a sorted comma-separated set. Calibrations must agree
-  // unless this model is still empty (no joints, no frames), which takes the other's.
+  // unless this model is still empty (no joints, no frames), which takes the other's. Tolerances cannot
+  // be refitted without per-person counts: a joint keeps the larger tolerance of the two (per angle),
+  // and the fit's subjects are joined (a merged model's tolerance is conservative, not refitted).
   void merge(const RegionModel& other);
 
  private:
@@ -109,12 +136,14 @@ RegionModel region_model_from_json(const std::string& text, const std::string& f
 struct FeasibleRegionOptions {
   double mass = 0.995;          // share of the smoothed mass kept
   double smoothing_deg = 2.0;   // Gaussian kernel on the sphere (angular standard deviation)
+  bool tolerance = true;        // widen the core by the joint's RegionTolerance (false: the core alone)
 };
 
 // The feasible region of one joint: cells of the (zeta, omega) grid.
 class FeasibleRegion {
  public:
   FeasibleRegion() = default;
+  // The core (highest-density cells) of h's counts, widened by h.tolerance when options.tolerance.
   FeasibleRegion(const JointHistogram& h, const RegionModel& model, const FeasibleRegionOptions& options = {});
   // Whether the cell holding (zeta, omega) is inside. A NaN omega (undefined on the axis) with zeta in
   // the first or last row is taken as that pole (inside when any cell of the row is); other NaN: false.
@@ -136,12 +165,18 @@ class FeasibleRegion {
   int omega_bins() const { return omega_bins_; }
   double bin_deg() const { return bin_deg_; }
   const std::vector<std::uint8_t>& inside() const { return inside_; }  // zeta_bins * omega_bins
+  // The cells before widening (equal to inside() without a tolerance), and the tolerance applied.
+  const std::vector<std::uint8_t>& core_inside() const { return core_.empty() ? inside_ : core_; }
+  const RegionTolerance& tolerance() const { return tolerance_; }
+  double core_share_of_sphere() const;
   const std::vector<double>& smoothed() const { return smoothed_; }    // smoothed counts, same layout
 
  private:
   int zeta_bins_ = 0, omega_bins_ = 0;
   double bin_deg_ = 2.0;
   std::vector<std::uint8_t> inside_;
+  std::vector<std::uint8_t> core_;  // empty when no tolerance was applied
+  RegionTolerance tolerance_;
   std::vector<double> smoothed_;
   int inside_count_ = 0;
   double threshold_ = 0, mass_ = 0;
@@ -155,5 +190,43 @@ class FeasibleRegion {
 // each cell's count is shared among cells in proportion to kernel(distance between centres) * cell area,
 // normalised so the total is preserved. sigma_deg <= 0 copies the counts.
 std::vector<double> smooth_on_sphere(const std::vector<std::uint64_t>& counts, double bin_deg, double sigma_deg);
+
+// ---- Tolerances (regions that hold for people the model has not seen)
+
+// `inside` widened to every cell within zeta_cells rows and omega_cells columns (circular) of an inside
+// cell; rows do not wrap over the poles.
+std::vector<std::uint8_t> widen_region(const std::vector<std::uint8_t>& inside, int zeta_bins, int omega_bins,
+                                       int zeta_cells, int omega_cells);
+
+struct ToleranceFitOptions {
+  double share = 0.998;         // of a held-out person's joint-frames inside the widened region
+  double subject_share = 0.8;   // of the held-out people reaching `share` (the rest: motions nobody else made)
+  double max_zeta_deg = 20.0;   // search limits
+  double max_omega_deg = 180.0;
+  int min_subjects = 3;         // fewer people: no tolerance
+};
+
+// What the fit found for one joint.
+struct ToleranceFitResult {
+  RegionTolerance tolerance;
+  int subjects = 0;          // people with counts for this joint
+  int subjects_reached = 0;  // held-out people holding `share` with this tolerance
+  double core_share_of_sphere = 0, share_of_sphere = 0;  // the pooled region before and after widening
+};
+
+// Leave-one-subject-out: for each person s, the core region of everybody else's counts; the tolerance
+// (a multiple of the bin in each angle) is the one of smallest widened area on the sphere (of the core
+// of all counts) for which at least subject_share of the people have at least `share` of their counts
+// inside the widened core of the others. subject_counts: one histogram per person (model grid layout).
+ToleranceFitResult fit_region_tolerance(const std::vector<std::vector<std::uint64_t>>& subject_counts, const RegionModel& grid,
+                                        const FeasibleRegionOptions& region = {}, const ToleranceFitOptions& options = {});
+
+// Fits every joint of `pooled` (the sum of `per_subject`, the models of one person each, with the
+// subjects' names) and records the fit in pooled.tolerance_fit. Returns the per-joint results in
+// pooled's joint order.
+std::vector<ToleranceFitResult> fit_model_tolerances(RegionModel& pooled, const std::vector<RegionModel>& per_subject,
+                                                     const std::vector<std::string>& subject_names,
+                                                     const FeasibleRegionOptions& region = {},
+                                                     const ToleranceFitOptions& options = {});
 
 }  // namespace vtmotion

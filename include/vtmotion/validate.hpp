@@ -78,6 +78,82 @@ std::string validation_text(const ValidationReport& report);
 // The same as JSON (shares as fractions).
 std::string validation_json(const ValidationReport& report);
 
+// ---------------------------------------------------------------------------------------------
+// Leave-one-subject-out cross-validation: for each person of the data, learn on everybody else (with
+// the tolerance fitted on everybody else) and check that person, walks and all motions.
+
+// The CMU walking trials of the shared data (file stems; from the data folders' READMEs): 02_01,
+// 02_02, 05_01, 06_01, 07_01..07_12, 08_01..08_11, 10_04, the eight 16_*, 26_01, 27_01, 29_01, 32_01,
+// 32_02, 49_01, and ASF/AMC 03_01, 03_02 (walk on uneven terrain).
+const std::vector<std::string>& cmu_walk_trials();
+
+struct CrossValidationOptions {
+  double bin_deg = 2.0;
+  FeasibleRegionOptions region;      // region.tolerance false: the cores alone (no tolerance fitted)
+  ToleranceFitOptions tolerance;
+  int threads = 0;
+  std::vector<std::string> walks = cmu_walk_trials();  // file stems counted as walks
+  int random_postures = 10000;       // on the all-subject model (0 = none)
+  std::uint64_t seed = 1;
+  std::vector<MotionInput> extra;    // other motions checked against the all-subject model (e.g. Xia)
+  int sine_stride = 4;               // every n-th frame for the frame-sine statistics
+};
+
+struct InsideTally {
+  std::uint64_t files = 0, frames = 0, frames_inside = 0, joint_frames = 0, joint_inside = 0;
+  double frame_share() const { return frames ? double(frames_inside) / double(frames) : 0.0; }
+  double joint_share() const { return joint_frames ? double(joint_inside) / double(joint_frames) : 0.0; }
+};
+
+struct MotionCheckSummary {
+  std::string file;
+  bool walk = false;
+  InsideTally tally;
+  std::string worst_joint;  // the joint most often outside ("" when none is)
+  double worst_joint_outside_share = 0, worst_joint_max_distance_deg = 0;
+};
+
+struct SubjectFold {
+  std::string subject;
+  std::uint64_t train_files = 0, train_frames = 0;
+  InsideTally walks, all;
+  std::vector<InsideTally> joint_walks, joint_all;  // per CrossValidationReport::joints (files/frames unused)
+  std::vector<MotionCheckSummary> motions;
+};
+
+struct JointSpread {
+  std::string joint;
+  double median_frame_sine = 0, p05_frame_sine = 0;  // sine of the angle between r2 - r3 and r1 - r2
+  std::vector<std::string> subjects;
+  std::vector<double> mean_zeta_deg, mean_omega_deg, omega_resultant;  // per subject (circular mean of omega)
+  double zeta_spread_deg = 0, omega_spread_deg = 0;  // std of the subjects' mean zeta; circular std of their mean omega
+  RegionTolerance tolerance;                          // fitted on all subjects
+  int tolerance_subjects = 0, tolerance_subjects_reached = 0;
+  double core_share_of_sphere = 0, share_of_sphere = 0;
+  double random_inside_core = 0, random_inside = 0;  // share of random postures inside the core / widened region
+};
+
+struct CrossValidationReport {
+  CrossValidationOptions options;
+  std::vector<std::string> joints;        // model order
+  std::vector<SubjectFold> folds;         // one per subject, sorted
+  std::vector<JointSpread> spread;        // per joint, from the all-subject model
+  std::uint64_t all_files = 0, all_frames = 0;
+  std::string random_skeleton;
+  double random_some_outside_core = 0, random_some_outside = 0;  // share of random postures with a joint outside
+  std::vector<MotionCheckSummary> extra;  // checked against the all-subject model
+  std::vector<std::string> failures;      // files that could not be read or checked
+};
+
+// Throws Error when fewer than two subjects could be learned.
+CrossValidationReport cross_validate_subjects(const std::vector<MotionInput>& inputs, const CrossValidationOptions& options = {});
+std::string cross_validation_markdown(const CrossValidationReport& report);
+std::string cross_validation_json(const CrossValidationReport& report);
+
+// Uniform random Euler postures on a skeleton: every rotation channel of every non-root joint uniform in
+// [-180, 180), the root at rest, position channels at their offsets (what validate_regions uses).
+MotionFile random_euler_postures(const Skeleton& skeleton, int count, std::uint64_t seed);
+
 // Pearson correlation of two equally long count vectors; 0 when either is constant.
 double pearson_correlation(const std::vector<double>& a, const std::vector<double>& b);
 

@@ -23,6 +23,8 @@ struct LearnArgs {
   std::string profile;
   bool all_joints = false;
   bool raw = false;
+  bool no_tolerance = false;
+  ToleranceFitOptions tolerance;
   bool json = false;
 };
 
@@ -58,6 +60,8 @@ int run_learn(const LearnArgs& a) {
   opt.threads = a.threads;
   opt.all_joints = a.all_joints;
   opt.rest_calibration = !a.raw;
+  opt.fit_tolerance = !a.no_tolerance;
+  opt.tolerance = a.tolerance;
   opt.profile = resolve_profile(a.profile, profile_storage);
   Progress progress("learn", static_cast<long long>(inputs.size()));
   const bool terminal = stderr_is_terminal();
@@ -82,15 +86,21 @@ int run_learn(const LearnArgs& a) {
     j["frames"] = result.frames;
     j["calibration"] = result.model.calibration;
     j["profile"] = result.model.profile;
+    j["subjects"] = result.subjects;
+    j["tolerance"] = nlohmann::json::object();
+    for (const auto& h : result.model.joints)
+      if (opt.fit_tolerance) j["tolerance"][h.joint] = {{"zeta_deg", h.tolerance.zeta_deg}, {"omega_deg", h.tolerance.omega_deg}};
     j["joints"] = nlohmann::json::array();
     for (const auto& h : result.model.joints) j["joints"].push_back(h.joint);
     auto& f = j["failures"] = nlohmann::json::array();
     for (const auto& r : result.failures) f.push_back({{"file", r.input}, {"error", r.error}});
     std::cout << json_text(j) << "\n";
   } else {
-    std::cout << fmt::format("learned {} files ({} frames), {} failed, {} joints, profile {}, calibration {} -> {}\n",
+    std::cout << fmt::format("learned {} files ({} frames), {} failed, {} joints, profile {}, calibration {}, {} -> {}\n",
                              result.files_ok, result.frames, result.files_failed, result.model.joints.size(),
                              result.model.profile, result.model.calibration.empty() ? "none (raw)" : result.model.calibration,
+                             opt.fit_tolerance ? fmt::format("tolerance fitted on {} subjects", result.subjects.size())
+                                               : std::string("no tolerance"),
                              a.output);
   }
   return 0;
@@ -113,6 +123,16 @@ void setup(CLI::App& app, Runner& run) {
   app.add_flag("--raw", a->raw,
                "learn Table I's angles as they are (the paper's), without the rest-pose calibration that lets "
                "other rigs be checked against the model");
+  app.add_flag("--no-tolerance", a->no_tolerance,
+               "do not fit the regions' tolerances (leave-one-subject-out over the people of the inputs, by file-name "
+               "prefix); the regions are then the paper's highest-density cells alone (a format-1 model)");
+  app.add_option("--tolerance-share", a->tolerance.share,
+                 "share of a held-out person's joint-frames the fitted tolerance must hold")
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, 1.0));
+  app.add_option("--tolerance-people", a->tolerance.subject_share, "share of the held-out people that must reach it")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 1.0));
   app.add_flag("--json", a->json, "print the summary as JSON");
   run = [=] { return run_learn(*a); };
 }

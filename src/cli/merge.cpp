@@ -29,6 +29,9 @@ int run_merge(const std::vector<std::string>& inputs, const std::string& output)
   sort_model_joints(merged);
   merged.provenance.date = utc_timestamp();
   merged.provenance.tool_version = VTMOTION_VERSION;
+  if (!merged.tolerance_fit.method.empty())
+    std::cerr << "note: tolerances are not refitted by merging: each joint keeps the larger of the models' "
+                 "tolerances (learn all inputs at once to fit them on every person)\n";
   write_region_model(merged, output);
   std::cout << fmt::format("merged {} models ({} files, {} frames, {} joints) -> {}\n", inputs.size(), merged.provenance.files,
                            merged.provenance.frames, merged.joints.size(), output);
@@ -38,7 +41,8 @@ int run_merge(const std::vector<std::string>& inputs, const std::string& output)
 void setup(CLI::App& app, Runner& run) {
   app.description(
       "Add region models together (counts cell by cell; provenance frames and files add up, inputs are "
-      "concatenated). All models must have the same bin size and the same references per joint.");
+      "concatenated). All models must have the same bin size and the same references per joint. Region "
+      "tolerances (fitted per person by learn) are not refitted: each joint keeps the larger one.");
   auto inputs = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>();
   app.add_option("MODELS", *inputs, "model files (JSON)")->required();

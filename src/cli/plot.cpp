@@ -69,6 +69,7 @@ std::vector<const JointHistogram*> plot_order(const RegionModel& model, const st
 // (zeta, omega) per frame of one motion, by joint name (canonical where mapped), with its references.
 struct Overlay {
   std::string label;
+  std::string calibration;  // how the motion's angles were measured, for people
   std::map<std::string, std::vector<std::array<double, 2>>> trajectory;
   std::map<std::string, std::array<std::string, 3>> refs;
 };
@@ -80,8 +81,16 @@ Overlay overlay_angles(const std::vector<std::string>& inputs, const RegionModel
   const HumanoidMapping mapping = map_tested_humanoid(m, resolve_profile(profile, storage));
   const std::vector<std::string> labels = joint_labels(m.skeleton, &mapping);
   MotionAngles a = motion_angles(m.skeleton, m.motion, analysed_joints(m.skeleton, mapping));
-  if (!model.calibration.empty()) apply_rest_calibration(rest_calibration(m.skeleton, mapping, a.refs, &m.motion), a);
   Overlay o;
+  if (model.calibration.empty()) {
+    o.calibration = "not calibrated (the model holds the paper's raw angles)";
+  } else {
+    const RestCalibration c = rest_calibration(m.skeleton, mapping, a.refs, &m.motion);
+    apply_rest_calibration(c, a);
+    o.calibration = c.standing ? "calibrated from its " + c.source + " (" + std::to_string(c.calibrated_count()) + " of " +
+                                     std::to_string(a.refs.size()) + " joints)"
+                               : "NOT calibrated: " + c.reason + " (its trunk angles may be off against the model)";
+  }
   o.label = std::filesystem::path(m.source).filename().string();
   for (size_t k = 0; k < a.refs.size(); ++k) {
     const ReferenceJoints& r = a.refs[k];
@@ -123,6 +132,11 @@ int run_plot(const PlotArgs& a) {
     if (h->total() > 0) {
       const FeasibleRegion region(*h, model, fo);
       in.inside = region.inside();
+      if (!region.tolerance().empty()) {
+        in.core_inside = region.core_inside();
+        in.tolerance_label = fmt::format("tolerance {:g} deg zeta, {:g} deg omega", region.tolerance().zeta_deg,
+                                         region.tolerance().omega_deg);
+      }
       in.share_of_square = region.share_of_square();
       in.share_of_sphere = region.share_of_sphere();
       in.mass = a.mass;
@@ -152,6 +166,7 @@ int run_plot(const PlotArgs& a) {
     j["total"] = hm.total;
     j["share_of_square"] = in.share_of_square ? nlohmann::json(*in.share_of_square) : nlohmann::json(nullptr);
     j["share_of_sphere"] = in.share_of_sphere ? nlohmann::json(*in.share_of_sphere) : nlohmann::json(nullptr);
+    j["tolerance"] = {{"zeta_deg", h->tolerance.zeta_deg}, {"omega_deg", h->tolerance.omega_deg}};
     j["bytes"] = hm.svg.size();
     if (!in.trajectory.empty()) j["overlay_frames"] = in.trajectory.size();
     jj.push_back(std::move(j));
@@ -181,9 +196,16 @@ int run_plot(const PlotArgs& a) {
         "omega, and so do Spine1 and RightUpLeg: their heat maps differ only in zeta.");
   else
     notes.push_back("Reference joints: as stored in the model (r1, r2, r3 under each plot).");
+  if (!model.tolerance_fit.method.empty())
+    notes.push_back(fmt::format(
+        "Dashed outline and grey band: the region widened by its tolerance (per joint, in the caption), fitted by "
+        "leave-one-subject-out on {} people so that the regions of the others hold {}% of a new person's frames; the "
+        "solid outline is the core. check, the penalty and the sampler use the widened region.",
+        model.tolerance_fit.subjects.size(), 100.0 * model.tolerance_fit.share));
   if (!a.overlay.empty())
     notes.push_back("Red line: the (zeta, omega) trajectory of " + overlay.label +
-                    " (filled dot = first frame, open dot = last), broken where omega wraps.");
+                    " (filled dot = first frame, open dot = last), broken where omega wraps; the motion is " +
+                    overlay.calibration + ".");
   const std::string html = heatmap_index_html("Vector and torsion angle heat maps", notes, entries);
   write_text_file_atomic(dir / "index.html", html);
 
@@ -194,6 +216,7 @@ int run_plot(const PlotArgs& a) {
     out["index"] = (dir / "index.html").string();
     out["mass"] = a.mass;
     out["smoothing_deg"] = a.smoothing;
+    if (!a.overlay.empty()) out["overlay"] = {{"motion", overlay.label}, {"calibration", overlay.calibration}};
     out["joints"] = std::move(jj);
     std::cout << json_text(out) << "\n";
     return 0;
@@ -206,6 +229,7 @@ int run_plot(const PlotArgs& a) {
     std::cout << fmt::format("{:<{}}  {:>10}  {:>8}  {:>8}  {}\n", e.joint, w, e.total, pct(e.share_of_square),
                              pct(e.share_of_sphere), (dir / e.file).string());
   }
+  if (!a.overlay.empty()) std::cout << "overlay: " << overlay.label << ", " << overlay.calibration << "\n";
   std::cout << "index: " << (dir / "index.html").string() << "\n";
   return 0;
 }

@@ -15,7 +15,11 @@ namespace vtmotion::cli {
 namespace {
 
 struct Args {
-  std::string data;
+  std::vector<std::string> data;
+  bool loso = false;
+  bool no_tolerance = false;
+  std::vector<std::string> extra;
+  ToleranceFitOptions tolerance;
   std::vector<std::string> train_subjects{"02", "05", "06", "07", "08", "49"};
   std::vector<std::string> test_subjects{"10", "16", "26", "27", "29", "32"};
   int random = 10000;
@@ -26,6 +30,24 @@ struct Args {
   double bin_deg = 2.0, mass = 0.995, smoothing_deg = 2.0;
 };
 
+int run_loso(const Args& a) {
+  CrossValidationOptions o;
+  o.bin_deg = a.bin_deg;
+  o.region.mass = a.mass;
+  o.region.smoothing_deg = a.smoothing_deg;
+  o.region.tolerance = !a.no_tolerance;
+  o.tolerance = a.tolerance;
+  o.threads = a.threads;
+  o.random_postures = a.random;
+  o.seed = a.seed;
+  o.extra = collect_motion_inputs(a.extra.empty() ? std::vector<std::string>{} : a.extra);
+  const CrossValidationReport report = cross_validate_subjects(collect_motion_inputs(a.data), o);
+  const std::string md = cross_validation_markdown(report);
+  if (!a.output.empty()) write_output(a.output, md);
+  std::cout << (a.json ? cross_validation_json(report) : md);
+  return 0;
+}
+
 int run_validate(const Args& a) {
   if (a.data.empty()) throw Error("give the motion folder with --data DIR (for example shared/data/cmu-mb)");
   try {  // validate learns the paper's joints: their model must fit the size limit (fail before any work)
@@ -33,12 +55,13 @@ int run_validate(const Args& a) {
   } catch (const Error& e) {
     throw UsageError("--bin " + fmt::format("{:g}", a.bin_deg) + ": " + e.what());
   }
+  if (a.loso) return run_loso(a);
   for (const auto& s : a.test_subjects)
     if (std::find(a.train_subjects.begin(), a.train_subjects.end(), s) != a.train_subjects.end())
       throw Error("subject " + s + " is both a training and a held-out subject");
-  const std::vector<MotionInput> all = collect_motion_inputs({a.data});
+  const std::vector<MotionInput> all = collect_motion_inputs(a.data);
   if (!a.output.empty()) {
-    std::vector<std::string> read{a.data};
+    std::vector<std::string> read = a.data;
     for (const auto& in : all) read.push_back(in.motion.string());
     refuse_output_over_inputs(a.output, read);
   }
@@ -51,8 +74,8 @@ int run_validate(const Args& a) {
   } else {
     train = select_subjects(all, a.train_subjects);
   }
-  if (train.empty()) throw Error("no training motion of subjects " + (a.train_subjects.empty() ? std::string("(all)") : a.train_subjects[0] + "...") + " in " + a.data);
-  if (test.empty()) throw Error("no held-out motion of the test subjects in " + a.data);
+  if (train.empty()) throw Error("no training motion of subjects " + (a.train_subjects.empty() ? std::string("(all)") : a.train_subjects[0] + "...") + " in " + a.data[0]);
+  if (test.empty()) throw Error("no held-out motion of the test subjects in " + a.data[0]);
   ValidationOptions o;
   o.random_postures = a.random;
   o.seed = a.seed;
@@ -75,7 +98,21 @@ void setup(CLI::App& app, Runner& run) {
       "histogram with its right twin's mirrored in omega against unmirrored). Subjects are the file-name prefix "
       "before '_' (02_01.bvh is subject 02).");
   auto a = std::make_shared<Args>();
-  app.add_option("--data", a->data, "folder (or file, or @LIST) of motions, e.g. shared/data/cmu-mb")->required();
+  app.add_option("--data", a->data, "folders (or files, or @LIST) of motions, e.g. shared/data/cmu-mb")->required()->expected(1, -1);
+  app.add_flag("--leave-one-subject-out", a->loso,
+               "for every subject of the data learn on all the others (tolerances fitted on them) and check that subject: "
+               "per subject, per joint, walks and all motions; ignores --train-subjects and --test-subjects");
+  app.add_flag("--no-tolerance", a->no_tolerance, "with --leave-one-subject-out: the regions' cores alone (no tolerance)");
+  app.add_option("--tolerance-share", a->tolerance.share,
+                 "with --leave-one-subject-out: share of a held-out person's joint-frames the tolerance must hold")
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, 1.0));
+  app.add_option("--tolerance-people", a->tolerance.subject_share,
+                 "with --leave-one-subject-out: share of the held-out people that must reach it")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 1.0));
+  app.add_option("--extra", a->extra, "with --leave-one-subject-out: also check these motions against the model of all subjects")
+      ->expected(1, -1);
   app.add_option("--train-subjects", a->train_subjects, "subjects learned from, comma-separated; empty (\"\") = all not held out")
       ->delimiter(',')
       ->capture_default_str();

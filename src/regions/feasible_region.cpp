@@ -130,6 +130,16 @@ FeasibleRegion::FeasibleRegion(const JointHistogram& h, const RegionModel& model
       ++inside_count_;
     }
   }
+  if (options.tolerance && !h.tolerance.empty()) {
+    if (!(h.tolerance.zeta_deg >= 0.0 && h.tolerance.omega_deg >= 0.0 && h.tolerance.zeta_deg <= 180.0 &&
+          h.tolerance.omega_deg <= 360.0))
+      throw Error("joint " + h.joint + ": tolerance must be in [0, 180] degrees of zeta and [0, 360] of omega");
+    tolerance_ = h.tolerance;
+    core_ = inside_;
+    inside_ = widen_region(core_, zeta_bins_, omega_bins_, static_cast<int>(std::lround(h.tolerance.zeta_deg / bin_deg_)),
+                           static_cast<int>(std::lround(h.tolerance.omega_deg / bin_deg_)));
+    inside_count_ = static_cast<int>(std::count(inside_.begin(), inside_.end(), std::uint8_t{1}));
+  }
   inside_cols_.assign(zeta_bins_, {});
   outside_cols_.assign(zeta_bins_, {});
   for (int z = 0; z < zeta_bins_; ++z)
@@ -210,6 +220,17 @@ double FeasibleRegion::signed_distance_deg(double zeta_deg, double omega_deg) co
 double FeasibleRegion::share_of_square() const {
   if (inside_.empty()) return 0.0;
   return static_cast<double>(inside_count_) / static_cast<double>(inside_.size());
+}
+
+double FeasibleRegion::core_share_of_sphere() const {
+  const std::vector<std::uint8_t>& core = core_inside();
+  double a = 0.0;
+  for (int z = 0; z < zeta_bins_; ++z) {
+    int n = 0;
+    for (int w = 0; w < omega_bins_; ++w) n += core[static_cast<std::size_t>(z) * omega_bins_ + w] != 0;
+    a += cell_area_sr(bin_deg_, z) * n;
+  }
+  return a / (4.0 * M_PI);
 }
 
 double FeasibleRegion::share_of_sphere() const {

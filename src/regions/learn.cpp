@@ -256,14 +256,23 @@ LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOpt
   if (options.rest_calibration) empty.calibration = std::string(kRestCalibrationName);
   int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(inputs.size(), 1))));
-  std::vector<RegionModel> models(threads, empty);
+  // Per thread, one model per person (the tolerance fit needs each person's counts).
+  std::vector<std::string> subject_of(inputs.size());
+  std::vector<std::string> subjects;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    subject_of[i] = motion_subject(inputs[i].motion);
+    subjects.push_back(subject_of[i]);
+  }
+  std::sort(subjects.begin(), subjects.end());
+  subjects.erase(std::unique(subjects.begin(), subjects.end()), subjects.end());
+  std::vector<std::map<std::string, RegionModel>> models(threads);
   std::vector<LearnFileReport> reports(inputs.size());
   std::atomic<std::size_t> next{0};
   std::mutex report_mutex;
   std::size_t done = 0;
   auto work = [&](int t) {
-    RegionModel& model = models[t];
     for (std::size_t i = next++; i < inputs.size() && !too_large; i = next++) {
+      RegionModel& model = models[t].try_emplace(subject_of[i], empty).first->second;
       LearnFileReport& rep = reports[i];
       rep.input = inputs[i].motion.string();
       try {
@@ -298,7 +307,16 @@ LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOpt
   if (too_large) throw ModelSizeError(too_large_message);
   LearnResult result;
   result.model = empty;
-  for (const auto& m : models) result.model.merge(m);
+  for (const std::string& subject : subjects) {
+    RegionModel person = empty;
+    for (const auto& per_thread : models)
+      if (auto it = per_thread.find(subject); it != per_thread.end()) person.merge(it->second);
+    if (person.joints.empty()) continue;  // every file of this person failed
+    sort_model_joints(person);
+    result.model.merge(person);
+    result.subjects.push_back(subject);
+    result.subject_models.push_back(std::move(person));
+  }
   std::set<std::string> profiles;
   auto& pv = result.model.provenance;
   pv = {};
@@ -321,7 +339,16 @@ LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOpt
   pv.date = utc_timestamp();
   pv.tool_version = VTMOTION_VERSION;
   sort_model_joints(result.model);
+  if (options.fit_tolerance)
+    result.tolerances = fit_model_tolerances(result.model, result.subject_models, result.subjects, options.region,
+                                             options.tolerance);
   return result;
+}
+
+std::string motion_subject(const std::filesystem::path& motion) {
+  const std::string stem = motion.stem().string();
+  const auto p = stem.find('_');
+  return p == std::string::npos || p == 0 ? stem : stem.substr(0, p);
 }
 
 }  // namespace vtmotion

@@ -191,6 +191,16 @@ void RegionModel::merge(const RegionModel& other) {
   for (const auto& oh : other.joints) {
     JointHistogram& h = get_or_add(oh.joint, oh.refs, oh.buildable);
     for (std::size_t i = 0; i < h.counts.size(); ++i) h.counts[i] += oh.counts[i];
+    h.tolerance.zeta_deg = std::max(h.tolerance.zeta_deg, oh.tolerance.zeta_deg);
+    h.tolerance.omega_deg = std::max(h.tolerance.omega_deg, oh.tolerance.omega_deg);
+  }
+  if (tolerance_fit.method.empty()) {
+    tolerance_fit = other.tolerance_fit;
+  } else if (!other.tolerance_fit.method.empty()) {
+    for (const auto& s : other.tolerance_fit.subjects)
+      if (std::find(tolerance_fit.subjects.begin(), tolerance_fit.subjects.end(), s) == tolerance_fit.subjects.end())
+        tolerance_fit.subjects.push_back(s);
+    std::sort(tolerance_fit.subjects.begin(), tolerance_fit.subjects.end());
   }
   profile = merge_profiles(profile, other.profile);
   if (empty) calibration = other.calibration;
@@ -214,8 +224,10 @@ std::string region_model_to_json(const RegionModel& m) {
   check_model_size(m.bin_deg(), m.joints.size());  // what the reader would refuse is never written
   std::string o;
   o.reserve(1 << 20);
+  bool tolerances = !m.tolerance_fit.method.empty();
+  for (const auto& h : m.joints) tolerances = tolerances || !h.tolerance.empty();
   o += "{\n  \"format\": \"vtmotion-regions\",\n  \"version\": ";
-  o += std::to_string(RegionModel::kFormatVersion);
+  o += tolerances ? std::to_string(RegionModel::kFormatVersion) : std::string("1");
   o += ",\n  \"bin_deg\": ";
   append_number(o, m.bin_deg());
   o += ",\n  \"zeta_bins\": " + std::to_string(m.zeta_bins());
@@ -223,6 +235,20 @@ std::string region_model_to_json(const RegionModel& m) {
   o += ",\n  \"counts_layout\": \"sparse [zeta_bin, omega_bin, count]\"";
   o += ",\n  \"profile\": " + quoted(m.profile);
   if (!m.calibration.empty()) o += ",\n  \"calibration\": " + quoted(m.calibration);
+  if (!m.tolerance_fit.method.empty()) {
+    const ToleranceFit& t = m.tolerance_fit;
+    o += ",\n  \"tolerance_fit\": {\"method\": " + quoted(t.method) + ", \"share\": ";
+    append_number(o, t.share);
+    o += ", \"subject_share\": ";
+    append_number(o, t.subject_share);
+    o += ", \"mass\": ";
+    append_number(o, t.mass);
+    o += ", \"smoothing_deg\": ";
+    append_number(o, t.smoothing_deg);
+    o += ", \"subjects\": [";
+    for (std::size_t i = 0; i < t.subjects.size(); ++i) o += (i ? ", " : "") + quoted(t.subjects[i]);
+    o += "]}";
+  }
   const auto& p = m.provenance;
   o += ",\n  \"provenance\": {\n    \"tool_version\": " + quoted(p.tool_version);
   o += ",\n    \"date\": " + quoted(p.date);
@@ -238,7 +264,15 @@ std::string region_model_to_json(const RegionModel& m) {
     o += k ? ",\n    {" : "\n    {";
     o += "\"name\": " + quoted(h.joint) + ", \"refs\": [" + quoted(h.refs[0]) + ", " + quoted(h.refs[1]) + ", " +
          quoted(h.refs[2]) + "], \"buildable\": " + (h.buildable ? "true" : "false") +
-         ", \"total\": " + std::to_string(h.total()) + ",\n     \"counts\": [";
+         ", \"total\": " + std::to_string(h.total());
+    if (tolerances) {
+      o += ", \"tolerance\": {\"zeta_deg\": ";
+      append_number(o, h.tolerance.zeta_deg);
+      o += ", \"omega_deg\": ";
+      append_number(o, h.tolerance.omega_deg);
+      o += "}";
+    }
+    o += ",\n     \"counts\": [";
     bool first = true;
     for (int z = 0; z < m.zeta_bins(); ++z) {
       bool row_started = false;
@@ -397,6 +431,18 @@ class ModelReader {
     return v.get<std::uint64_t>();
   }
 
+  // A finite number in [lo, hi] at obj[key] (required).
+  double number(const nlohmann::json& obj, std::vector<std::string> path, const char* key, double lo, double hi) const {
+    const auto& v = member(obj, path, key);
+    path.push_back(key);
+    if (!v.is_number()) fail(path, std::string("expected a number, got ") + v.type_name());
+    const double x = v.get<double>();
+    if (!std::isfinite(x) || x < lo || x > hi)
+      fail(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return x;
+  }
+  double fraction(const nlohmann::json& obj, const char* key) const { return number(obj, {"tolerance_fit"}, key, 0.0, 1.0); }
+
   std::string string(const nlohmann::json& v, const std::vector<std::string>& path) const {
     if (!v.is_string()) fail(path, std::string("expected a string, got ") + v.type_name());
     return v.get<std::string>();
@@ -427,9 +473,9 @@ class ModelReader {
     if (!fmt_v.is_string() || fmt_v.get<std::string>() != "vtmotion-regions")
       fail({"format"}, "not a vtmotion region model (\"format\" must be \"vtmotion-regions\")");
     const std::uint64_t version = uint(member(doc, {}, "version"), {"version"});
-    if (version != static_cast<std::uint64_t>(RegionModel::kFormatVersion))
-      fail({"version"}, "format version " + std::to_string(version) + " is not supported (this program reads version " +
-                            std::to_string(RegionModel::kFormatVersion) + ")");
+    if (version < 1 || version > static_cast<std::uint64_t>(RegionModel::kFormatVersion))
+      fail({"version"}, "format version " + std::to_string(version) + " is not supported (this program reads versions 1 to " +
+                            std::to_string(RegionModel::kFormatVersion) + "; a newer vtmotion wrote it)");
     const auto& bin_v = member(doc, {}, "bin_deg");
     if (!bin_v.is_number()) fail({"bin_deg"}, "expected a number");
     std::optional<RegionModel> model;
@@ -451,6 +497,25 @@ class ModelReader {
       if (!m.calibration.empty() && m.calibration != kRestCalibrationName)
         fail({"calibration"}, "unknown calibration '" + m.calibration + "' (this program knows '" +
                                   std::string(kRestCalibrationName) + "')");
+    }
+    if (doc.contains("tolerance_fit")) {
+      if (version < 2) fail({"tolerance_fit"}, "tolerances need format version 2");
+      const auto& t = doc["tolerance_fit"];
+      if (!t.is_object()) fail({"tolerance_fit"}, "expected an object");
+      ToleranceFit& f = m.tolerance_fit;
+      f.method = string(member(t, {"tolerance_fit"}, "method"), {"tolerance_fit", "method"});
+      if (f.method != kToleranceMethod)
+        fail({"tolerance_fit", "method"}, "unknown tolerance method '" + f.method + "' (this program knows '" +
+                                              std::string(kToleranceMethod) + "')");
+      f.share = fraction(t, "share");
+      f.subject_share = fraction(t, "subject_share");
+      f.mass = fraction(t, "mass");
+      f.smoothing_deg = number(t, {"tolerance_fit", "smoothing_deg"}, "smoothing_deg", 0.0, 90.0);
+      if (t.contains("subjects")) {
+        const auto& sv = t["subjects"];
+        if (!sv.is_array()) fail({"tolerance_fit", "subjects"}, "expected an array of names");
+        for (std::size_t i = 0; i < sv.size(); ++i) f.subjects.push_back(string(sv[i], {"tolerance_fit", "subjects", std::to_string(i)}));
+      }
     }
     if (doc.contains("provenance")) {
       const auto& p = doc["provenance"];
@@ -494,6 +559,14 @@ class ModelReader {
         buildable = j["buildable"].get<bool>();
       }
       JointHistogram& h = m.get_or_add(name, refs, buildable);
+      if (j.contains("tolerance")) {
+        const std::vector<std::string> at{"joints", ks, "tolerance"};
+        if (version < 2) fail(at, "tolerances need format version 2");
+        const auto& t = j["tolerance"];
+        if (!t.is_object()) fail(at, "expected {\"zeta_deg\": ..., \"omega_deg\": ...}");
+        h.tolerance.zeta_deg = number(t, at, "zeta_deg", 0.0, 180.0);
+        h.tolerance.omega_deg = number(t, at, "omega_deg", 0.0, 360.0);
+      }
       const auto& counts = member(j, {"joints", ks}, "counts");
       if (!counts.is_array()) fail({"joints", ks, "counts"}, "expected an array of [zeta_bin, omega_bin, count]");
       for (std::size_t c = 0; c < counts.size(); ++c) {

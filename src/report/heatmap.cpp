@@ -159,6 +159,8 @@ Heatmap draw_heatmap(const HeatmapInput& in, const HeatmapOptions& opt) {
   if (in.counts.size() != cells) throw Error("heat map of " + in.joint + ": counts do not match the grid");
   if (!in.inside.empty() && in.inside.size() != cells)
     throw Error("heat map of " + in.joint + ": feasible cells do not match the grid");
+  if (!in.core_inside.empty() && in.core_inside.size() != cells)
+    throw Error("heat map of " + in.joint + ": core cells do not match the grid");
   if (!(opt.px_per_zeta_deg > 0.0) || !(opt.px_per_omega_deg > 0.0) || opt.colour_levels < 1 || opt.colour_levels > 1024)
     throw Error("heat map: bad options");
   Heatmap hm;
@@ -229,28 +231,68 @@ Heatmap draw_heatmap(const HeatmapInput& in, const HeatmapOptions& opt) {
   }
   w.close();
 
-  // Feasible region outline.
-  if (!in.inside.empty()) {
-    const auto segs = region_outline(in.inside, in.zeta_bins, in.omega_bins, in.bin_deg);
-    hm.outline_segments = static_cast<int>(segs.size());
-    if (!segs.empty()) {
-      std::string d;
-      for (const auto& s : segs) {
-        d += 'M';
-        svg::append_number(d, fr.x(s.zeta0), 0);
-        d += ' ';
-        svg::append_number(d, fr.y(s.omega0), 0);
-        if (s.omega0 == s.omega1) {
-          d += 'H';
-          svg::append_number(d, fr.x(s.zeta1), 0);
-        } else {
-          d += 'V';
-          svg::append_number(d, fr.y(s.omega1), 0);
-        }
+  // Feasible region outline: the core solid; with a tolerance, the widened region dashed around it and
+  // the band between them shaded.
+  auto outline_path = [&](const std::vector<std::uint8_t>& mask, int* count) {
+    const auto segs = region_outline(mask, in.zeta_bins, in.omega_bins, in.bin_deg);
+    if (count) *count = static_cast<int>(segs.size());
+    std::string d;
+    for (const auto& s : segs) {
+      d += 'M';
+      svg::append_number(d, fr.x(s.zeta0), 0);
+      d += ' ';
+      svg::append_number(d, fr.y(s.omega0), 0);
+      if (s.omega0 == s.omega1) {
+        d += 'H';
+        svg::append_number(d, fr.x(s.zeta1), 0);
+      } else {
+        d += 'V';
+        svg::append_number(d, fr.y(s.omega1), 0);
       }
-      w.path(d, " class=\"outline\" fill=\"none\" stroke=\"#111\" stroke-width=\"1.5\" stroke-linecap=\"square\"");
     }
+    return d;
+  };
+  const bool band = !in.inside.empty() && !in.core_inside.empty() && in.core_inside != in.inside;
+  if (band) {
+    std::string d;
+    for (int z = 0; z < in.zeta_bins; ++z)
+      for (int c = 0; c < in.omega_bins;) {
+        const auto cell = [&](int k) {
+          const size_t i = static_cast<size_t>(z) * in.omega_bins + k;
+          return in.inside[i] != 0 && in.core_inside[i] == 0;
+        };
+        if (!cell(c)) {
+          ++c;
+          continue;
+        }
+        int e = c;
+        while (e < in.omega_bins && cell(e)) ++e;
+        // omega increases upward: the run [c, e) spans y from omega e*bin down to c*bin.
+        d += 'M';
+        svg::append_number(d, fr.x(z * in.bin_deg), 0);
+        d += ' ';
+        svg::append_number(d, fr.y(e * in.bin_deg), 0);
+        d += 'H';
+        svg::append_number(d, fr.x((z + 1) * in.bin_deg), 0);
+        d += 'V';
+        svg::append_number(d, fr.y(c * in.bin_deg), 0);
+        d += 'H';
+        svg::append_number(d, fr.x(z * in.bin_deg), 0);
+        d += 'Z';
+        c = e;
+      }
+    if (!d.empty()) w.path(d, " class=\"tolerance-band\" fill=\"#7a7a7a\" fill-opacity=\"0.18\"");
+    const std::string widened = outline_path(in.inside, nullptr);
+    if (!widened.empty())
+      w.path(widened, " class=\"tolerance-outline\" fill=\"none\" stroke=\"#333\" stroke-width=\"1.2\" "
+                      "stroke-dasharray=\"4 3\"");
   }
+  if (!in.inside.empty()) {
+    const std::string d = outline_path(band ? in.core_inside : in.inside, &hm.outline_segments);
+    if (!d.empty())
+      w.path(d, " class=\"outline\" fill=\"none\" stroke=\"#111\" stroke-width=\"1.5\" stroke-linecap=\"square\"");
+  }
+  hm.tolerance_band = band;
 
   // Plot frame, ticks and axis labels.
   w.rect(fr.x0, fr.y0, plot_w, plot_h, " fill=\"none\" stroke=\"#222\" shape-rendering=\"crispEdges\"");
@@ -354,6 +396,7 @@ Heatmap draw_heatmap(const HeatmapInput& in, const HeatmapOptions& opt) {
     if (in.share_of_sphere) cap += " " + percent(*in.share_of_sphere) + " of sphere";
     cap += " \u00b7 ";
   }
+  if (!in.tolerance_label.empty()) cap += in.tolerance_label + " \u00b7 ";
   cap += "n = " + std::to_string(hm.total);
   w.text(fr.x0, bottom + 54, cap, " fill=\"#222\"");
   if (!in.trajectory.empty()) {

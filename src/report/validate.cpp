@@ -183,27 +183,7 @@ ValidationReport validate_regions(const std::vector<MotionInput>& train, const s
 
   // Random postures: uniform Euler angles on every non-root rotation channel; position channels at rest.
   if (options.random_postures > 0) {
-    MotionFile random;
-    random.skeleton = *random_skeleton;
-    const Skeleton& sk = random.skeleton;
-    Motion& mo = random.motion;
-    mo.frame_count = options.random_postures;
-    mo.channel_count = sk.channel_count();
-    mo.values.assign(static_cast<size_t>(mo.frame_count) * mo.channel_count, 0.0);
-    std::mt19937_64 rng(options.seed);
-    std::uniform_real_distribution<double> angle(-180.0, 180.0);
-    for (int f = 0; f < mo.frame_count; ++f) {
-      double* row = mo.frame(f).data();
-      for (int i = 0; i < sk.joint_count(); ++i) {
-        const Joint& j = sk.joint(i);
-        const JointLayout& l = sk.layout(i);
-        if (j.parent < 0) continue;  // root fixed
-        for (int k = 0; k < l.rotation_count; ++k) row[l.rotation_channel[k]] = angle(rng);
-        for (int a = 0; a < 3; ++a)
-          if (l.position_channel[a] >= 0) row[l.position_channel[a]] = j.offset[a];
-      }
-    }
-    random.source = "random postures";
+    const MotionFile random = random_euler_postures(*random_skeleton, options.random_postures, options.seed);
     check_options.humanoid_test = false;  // the skeleton of a test motion that passed it; random frames are no posture
     const CheckResult check = check_motion(random, model, regions, check_options);
     accumulate(check, report.joints, false, report.random_body_frames, report.random_body_inside);

@@ -46,7 +46,7 @@ inline std::filesystem::path synthetic_file(const std::string& name) {
 inline std::vector<std::filesystem::path> project_bvh_files() {
   namespace fs = std::filesystem;
   std::vector<fs::path> out;
-  for (const fs::path dir : {fs::path(VTMOTION_SOURCE_DIR) / "examples", fs::path(VTMOTION_SOURCE_DIR) / "tests" / "data"})
+  for (const fs::path& dir : {fs::path(VTMOTION_SOURCE_DIR) / "examples", fs::path(VTMOTION_SOURCE_DIR) / "tests" / "data"})
     if (fs::is_directory(dir))
       for (const auto& e : fs::recursive_directory_iterator(dir))
         if (e.is_regular_file() && e.path().extension() == ".bvh") out.push_back(e.path());

@@ -138,7 +138,9 @@ TEST(Humanoid, EverySharedRigMapsThePaperJoints) {
     ++checked;
   }
   // Without ../shared: the synthetic rigs and the project's copies of shared files (test_data.hpp).
-  if (testing_data::have_shared_data()) EXPECT_EQ(checked, static_cast<int>(rig_cases().size()));
+  if (testing_data::have_shared_data()) {
+    EXPECT_EQ(checked, static_cast<int>(rig_cases().size()));
+  }
   EXPECT_GE(checked, 5);
 }
 

@@ -48,7 +48,11 @@ std::vector<std::string> names(const std::vector<MotionInput>& in, const fs::pat
   return out;
 }
 
-std::vector<MotionInput> example_inputs() { return collect_motion_inputs({kExamples.string()}); }
+// The four example motions (examples/bodies/ holds one-frame target bodies, not motions).
+std::vector<MotionInput> example_inputs() {
+  return collect_motion_inputs({(kExamples / "02_01.bvh").string(), (kExamples / "02_03.bvh").string(),
+                                (kExamples / "02_04.bvh").string(), (kExamples / "05_03.bvh").string()});
+}
 
 int run_cli(const std::string& args) {
   const int rc = std::system((std::string(VTMOTION_CLI) + " " + args + " > /dev/null 2>&1").c_str());

@@ -408,3 +408,16 @@ TEST(RetargetCli, BadTargetWritesNoOutput) {
   EXPECT_NE(std::system(same.c_str()), 0);
   EXPECT_EQ(fs::file_size(dir / "same.bvh"), before);
 }
+
+TEST(Retarget, RefusesANonHumanoidTarget) {
+  const fs::path elephant = fs::path(VTMOTION_SHARED_DIR) / "data" / "other-rigs" / "Elephant_idle1.bvh";
+  if (!fs::exists(elephant)) GTEST_SKIP() << elephant << " not found (shared data)";
+  const MotionFile m = walk();
+  const MotionFile e = read_bvh(elephant);
+  try {
+    retarget(m, e);
+    FAIL() << "the elephant was accepted";
+  } catch (const Error& err) {
+    EXPECT_NE(std::string(err.what()).find("not a humanoid"), std::string::npos) << err.what();
+  }
+}

@@ -10,6 +10,7 @@
 
 #include "vtmotion/body_scale.hpp"
 #include "vtmotion/error.hpp"
+#include "vtmotion/humanoid_test.hpp"
 #include "vtmotion/kinematics.hpp"
 #include "vtmotion/rest_calibration.hpp"
 #include "vtmotion/retarget_costs.hpp"
@@ -192,6 +193,10 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
       throw Error(msg + " (give the rig's mapping with a profile file)");
     }
   }
+  // Mapped is not enough: a quadruped maps its front legs as arms. Without an explicit profile each side
+  // must pass the humanoid test (humanoid_test.hpp).
+  if (!opt.source_profile) require_humanoid(source, ms);
+  if (!opt.target_profile) require_humanoid(target, mt);
   if (!ts.layout(0).has_position())
     throw Error("the target's root joint \"" + ts.joint(0).name + "\" has no position channels: it cannot be moved");
   const BodyMeasures bs = body_measures(ss, ms), bt = body_measures(ts, mt);

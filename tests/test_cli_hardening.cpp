@@ -376,7 +376,9 @@ TEST_F(CliHardening, Windows1252NamesInModelsChecksAndPlots) {
     if (e.path().extension() != ".svg") continue;
     ++svgs;
     EXPECT_TRUE(is_valid_utf8(read_text_file(e.path()))) << e.path();
-    if (have_python3()) EXPECT_TRUE(xml_well_formed(e.path())) << e.path();
+    if (have_python3()) {
+      EXPECT_TRUE(xml_well_formed(e.path())) << e.path();
+    }
   }
   EXPECT_EQ(svgs, static_cast<int>(m.joints.size()));
   // validate --json on a folder whose file names are not UTF-8 either
@@ -385,7 +387,7 @@ TEST_F(CliHardening, Windows1252NamesInModelsChecksAndPlots) {
   fs::copy_file(in, dir_ / "data" / "03_\xE9.bvh");
   const auto v = run("validate --json --data " + q(dir_ / "data") + " --train-subjects 02 --test-subjects 03 --random 10 -o " + q(dir_ / "v.md"));
   ASSERT_EQ(v.status, 0) << v.err;
-  EXPECT_NO_THROW((void)nlohmann::json::parse(v.out)) << v.out;
+  EXPECT_NO_THROW({ const auto parsed = nlohmann::json::parse(v.out); (void)parsed; }) << v.out;
   EXPECT_TRUE(is_valid_utf8(read_text_file(dir_ / "v.md")));
 }
 

@@ -333,7 +333,9 @@ TEST_F(CliHardening, Windows1252NamesInEveryOutputOfASmallRig) {
     const std::string text = read_text_file(svg);
     EXPECT_TRUE(is_valid_utf8(text));
     EXPECT_NE(text.find("N\xC3\xA9" "ck&amp;&lt;1&gt;"), std::string::npos);
-    if (have_python3()) EXPECT_TRUE(xml_well_formed(svg)) << text.substr(0, 2000);
+    if (have_python3()) {
+      EXPECT_TRUE(xml_well_formed(svg)) << text.substr(0, 2000);
+    }
   }
 }
 

@@ -252,9 +252,6 @@ int run_retarget(const RetargetArgs& a) {
         std::string summary;
         RetargetArgs one = a;
         one.filmstrip.clear();
-        {
-          std::lock_guard lock(io);
-        }
         run_one(one, {in}, out, model ? &*model : nullptr, fields ? &*fields : nullptr, false, &summary);
         if (!a.summary.empty()) write_output((std::filesystem::path(a.summary) / (stem + ".json")).string(), summary);
       } catch (const std::exception& e) {

@@ -43,7 +43,7 @@ add_library(vtmotion ${VTMOTION_LIB_SOURCES})
 add_library(vtmotion::vtmotion ALIAS vtmotion)
 target_include_directories(vtmotion PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(vtmotion PUBLIC Eigen3::Eigen Ceres::ceres Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(vtmotion PUBLIC Eigen3::Eigen Ceres::ceres Threads::Threads PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(vtmotion PRIVATE ${VTMOTION_WARNINGS})
 target_compile_definitions(vtmotion PUBLIC VTMOTION_VERSION="${PROJECT_VERSION}")
 target_compile_definitions(vtmotion PRIVATE VTMOTION_SOURCE_CONSTRAINTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/constraints")

@@ -1,6 +1,7 @@
 #pragma once
 // Checking a motion against a model: per joint the frames outside its feasible region, measured the way
 // the model was learned (the same angle pass as learning: canonical references, rest calibration).
+#include <array>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,8 @@ struct CheckOptions {
   // Without a profile, refuse a skeleton that fails the humanoid test (humanoid_test.hpp); false for
   // motions made on a skeleton already tested (validate's random postures).
   bool humanoid_test = true;
+  // Keep every frame's (zeta, omega) per joint (JointCheck::trajectory), for plots over the heat maps.
+  bool keep_trajectories = false;
 };
 
 struct WorstFrame {
@@ -42,6 +45,7 @@ struct JointCheck {
   double outside_share = 0;  // outside_frames / frames
   double max_distance_deg = 0;
   std::vector<WorstFrame> worst;  // largest distances first, at most CheckOptions::worst
+  std::vector<std::array<double, 2>> trajectory;  // (zeta, omega) per frame, with keep_trajectories
 };
 
 struct CheckResult {

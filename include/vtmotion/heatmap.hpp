@@ -11,6 +11,13 @@
 
 namespace vtmotion {
 
+// A further trajectory drawn over the heat map (for comparing motions on one joint).
+struct HeatmapTrajectory {
+  std::string label;
+  std::string colour = "#1f3fbf";                 // "#rrggbb"
+  std::vector<std::array<double, 2>> points;      // (zeta, omega) in degrees, NaN breaks the line
+};
+
 struct HeatmapInput {
   std::string joint;
   std::array<std::string, 3> refs;  // r1, r2, r3 (empty strings are left out of the title)
@@ -28,6 +35,8 @@ struct HeatmapInput {
   // (zeta, omega) in degrees, in time order; a NaN in either breaks the line.
   std::vector<std::array<double, 2>> trajectory;
   std::string trajectory_label;  // for example the motion's file name
+  // More trajectories, drawn after `trajectory` in their own colours, each with a key line under the plot.
+  std::vector<HeatmapTrajectory> more_trajectories;
 };
 
 struct HeatmapOptions {

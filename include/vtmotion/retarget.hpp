@@ -50,6 +50,9 @@ struct RetargetOptions {
   FootContactOptions contact_detection;
   bool contacts = true;          // plant feet where the source plants them
   bool hands_absolute = false;   // hands at the source's hand positions (scaled like the root)
+  // The hips' goal height above the floor is the source's own, not scaled by the leg-length ratio (a goal
+  // that pulls against the body's proportions: a longer-legged body must bend its knees).
+  bool root_height_from_source = false;
   double contact_fade_weight = 0.1;  // share of the contact weight at a run's boundary in that fade
   double contact_ramp_s = 0.15;  // around a contact the foot's goal fades from the plant back to its own path over this time
   FrameRange frames{};           // source frames to retarget (the output has one frame per source frame)

@@ -81,6 +81,7 @@ CheckResult check_motion(const MotionFile& motion, const RegionModel& model, con
       const double z = run.zeta[k], w = run.omega[k];
       JointCheck& jc = result.joints[k];
       const double d = region_of[k]->distance_outside_deg(z, w);
+      if (options.keep_trajectories) jc.trajectory.push_back({z, w});
       if (std::isnan(d)) {
         ++jc.undefined_frames;
       } else if (d > 0.0 || !region_of[k]->contains(z, w)) {

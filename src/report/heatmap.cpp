@@ -173,7 +173,7 @@ Heatmap draw_heatmap(const HeatmapInput& in, const HeatmapOptions& opt) {
   const Frame fr{58.0, 52.0, opt.px_per_zeta_deg, opt.px_per_omega_deg};
   const double bar_x = fr.x0 + plot_w + 18.0, bar_w = 14.0;
   const double width = std::ceil(bar_x + bar_w + 58.0);
-  const double height = std::ceil(fr.y0 + plot_h + 78.0);
+  const double height = std::ceil(fr.y0 + plot_h + 78.0 + 14.0 * static_cast<double>(in.more_trajectories.size()));
   const double bottom = fr.y0 + plot_h;
 
   svg::Writer w(width, height, " font-family=\"sans-serif\" font-size=\"12\"");
@@ -317,10 +317,15 @@ Heatmap draw_heatmap(const HeatmapInput& in, const HeatmapOptions& opt) {
            " text-anchor=\"middle\" transform=\"rotate(-90 " + svg::number(xl, 0) + " " + svg::number(yl, 0) + ")\"");
   }
 
-  // Trajectory overlay (Fig. 5).
-  if (!in.trajectory.empty()) {
-    const auto pieces = split_trajectory(in.trajectory);
-    hm.trajectory_pieces = static_cast<int>(pieces.size());
+  // Trajectory overlays (Fig. 5): the main one in red, then the others in their colours.
+  std::vector<HeatmapTrajectory> overlays;
+  if (!in.trajectory.empty()) overlays.push_back({in.trajectory_label, "#e3001b", in.trajectory});
+  for (const auto& t : in.more_trajectories)
+    if (!t.points.empty()) overlays.push_back(t);
+  for (const auto& overlay : overlays) {
+    const std::string colour = svg::escape(overlay.colour);
+    const auto pieces = split_trajectory(overlay.points);
+    hm.trajectory_pieces += static_cast<int>(pieces.size());
     std::string d;
     for (const auto& piece : pieces) {
       double lx = 0, ly = 0;
@@ -338,13 +343,13 @@ Heatmap draw_heatmap(const HeatmapInput& in, const HeatmapOptions& opt) {
       }
     }
     if (!d.empty())
-      w.path(d, " class=\"trajectory\" fill=\"none\" stroke=\"#e3001b\" stroke-width=\"1.6\" stroke-linejoin=\"round\" "
-                "stroke-linecap=\"round\" stroke-opacity=\"0.85\"");
+      w.path(d, " class=\"trajectory\" fill=\"none\" stroke=\"" + colour +
+                    "\" stroke-width=\"1.6\" stroke-linejoin=\"round\" stroke-linecap=\"round\" stroke-opacity=\"0.85\"");
     if (!pieces.empty()) {
       const auto& s = pieces.front().front();
-      w.circle(fr.xf(s[0]), fr.yf(s[1]), 3.5, " fill=\"#e3001b\" stroke=\"#fff\" stroke-width=\"1\"");
+      w.circle(fr.xf(s[0]), fr.yf(s[1]), 3.5, " fill=\"" + colour + "\" stroke=\"#fff\" stroke-width=\"1\"");
       const auto& e = pieces.back().back();
-      w.circle(fr.xf(e[0]), fr.yf(e[1]), 3.5, " fill=\"#fff\" stroke=\"#e3001b\" stroke-width=\"1.5\"");
+      w.circle(fr.xf(e[0]), fr.yf(e[1]), 3.5, " fill=\"#fff\" stroke=\"" + colour + "\" stroke-width=\"1.5\"");
     }
   }
 
@@ -399,15 +404,16 @@ Heatmap draw_heatmap(const HeatmapInput& in, const HeatmapOptions& opt) {
   if (!in.tolerance_label.empty()) cap += in.tolerance_label + " \u00b7 ";
   cap += "n = " + std::to_string(hm.total);
   w.text(fr.x0, bottom + 54, cap, " fill=\"#222\"");
-  if (!in.trajectory.empty()) {
+  for (std::size_t k = 0; k < overlays.size(); ++k) {
+    const double y = bottom + 67 + 14.0 * static_cast<double>(k);
     std::string key;
-    point(key, 'M', fr.x0, bottom + 67);
+    point(key, 'M', fr.x0, y);
     key += "h18";
-    w.path(key,
-           " stroke=\"#e3001b\" stroke-width=\"2\"");
-    w.text(fr.x0 + 24, bottom + 71,
-           (in.trajectory_label.empty() ? std::string("trajectory") : in.trajectory_label) + " (" +
-               std::to_string(in.trajectory.size()) + " frames; filled dot = first, open = last)",
+    w.path(key, " stroke=\"" + svg::escape(overlays[k].colour) + "\" stroke-width=\"2\"");
+    w.text(fr.x0 + 24, y + 4,
+           (overlays[k].label.empty() ? std::string("trajectory") : overlays[k].label) + " (" +
+               std::to_string(overlays[k].points.size()) + " frames" +
+               (k == 0 ? std::string("; filled dot = first, open = last)") : std::string(")")),
            " fill=\"#222\" font-size=\"11\"");
   }
   hm.svg = w.finish();

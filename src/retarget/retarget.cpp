@@ -294,7 +294,25 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
   // ---- Reference postures and frames.
   RestBodyFrame body_s, body_t;
   const Posture ref_s = reference_posture(source, ms, sum.source_reference, body_s);
-  const Posture ref_t = reference_posture(target, mt, sum.target_reference, body_t);
+  // The output keeps every joint without a slot at its rest rotation, so the target's reference posture
+  // must too: a posed frame 0 (CC_Base's pelvis turned in the commercial file) would otherwise turn the
+  // whole body against its hips.
+  MotionFile target_reference;
+  target_reference.skeleton = target.skeleton;
+  target_reference.source = target.source;
+  target_reference.motion.channel_count = target.motion.channel_count;
+  target_reference.motion.frame_time = target.motion.frame_time;
+  if (target.motion.frame_count > 0) {
+    const auto f0 = target.motion.frame(0);
+    target_reference.motion.values.assign(f0.begin(), f0.end());
+    target_reference.motion.frame_count = 1;
+    for (int j = 0; j < nt; ++j) {
+      if (slot_of[static_cast<std::size_t>(j)] >= 0) continue;
+      const JointLayout& l = ts.layout(j);
+      for (int r = 0; r < l.rotation_count; ++r) target_reference.motion.values[l.rotation_channel[r]] = 0.0;
+    }
+  }
+  const Posture ref_t = reference_posture(target_reference, mt, sum.target_reference, body_t);
   const Vec3 up = principal_axis(body_s.world_from_body.col(1));
   for (auto& s : slots) {
     if (s.primary_child < 0) continue;
@@ -482,6 +500,13 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
     for (int i = 0; i < nf; ++i) {
       root_goal[i] += shift * up;
       t0[i] += shift * up;
+    }
+    if (opt.root_height_from_source && level_type < static_cast<int>(floor_s.size())) {
+      const double source_floor = floor_s[level_type];
+      for (int i = 0; i < nf; ++i) {
+        const double goal_height = ratio * source_floor + (src[i].position[hips_s].dot(up) - source_floor);
+        root_goal[i] += (goal_height - root_goal[i].dot(up)) * up;
+      }
     }
   }
   // Plants: per foot joint and frame, the goal and its weight share (1 in contact, fading outside).

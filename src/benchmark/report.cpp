@@ -20,24 +20,25 @@ struct Metric {
   int decimals;
   double scale;      // shown value = value * scale
   bool lower_better;
+  double match_slack;  // "matches": within 5% or this much (in the column's own unit) of the other
 };
 
 const std::vector<Metric>& table_metrics() {
   static const std::vector<Metric> m = {
-      {"drift_mean_L", "plant drift, mean", "L", 4, 1, true},
-      {"sliding_mean_H_per_s", "foot sliding, mean", "H/s", 4, 1, true},
-      {"penetration_max_H", "floor penetration, max", "H", 4, 1, true},
-      {"floor_offset_abs_H", "|floor offset|", "H", 4, 1, true},
-      {"pose_thigh_mean_deg", "pose fidelity, thigh", "degrees", 2, 1, true},
-      {"pose_shin_mean_deg", "pose fidelity, shin", "degrees", 2, 1, true},
-      {"pose_upper_arm_mean_deg", "pose fidelity, upper arm", "degrees", 2, 1, true},
-      {"pose_forearm_mean_deg", "pose fidelity, forearm", "degrees", 2, 1, true},
-      {"pose_spine_mean_deg", "pose fidelity, spine", "degrees", 2, 1, true},
-      {"hands_error_mean_H", "hands error, mean", "H", 4, 1, true},
-      {"bone_length_error_H", "bone length error", "H", 5, 1, true},
-      {"jerk_ratio", "jerk ratio (output / source)", "ratio", 2, 1, true},
-      {"model_newly_outside_share", "newly outside (solver's model)", "% of joint-frames", 2, 100, true},
-      {"model2_newly_outside_share", "newly outside (held-out model)", "% of joint-frames", 2, 100, true},
+      {"drift_mean_L", "plant drift, mean", "L", 4, 1, true, 0.0001},
+      {"sliding_mean_H_per_s", "foot sliding, mean", "H/s", 4, 1, true, 0.0001},
+      {"penetration_max_H", "floor penetration, max", "H", 4, 1, true, 0.0001},
+      {"floor_offset_abs_H", "|floor offset|", "H", 4, 1, true, 0.0001},
+      {"pose_thigh_mean_deg", "pose fidelity, thigh", "degrees", 2, 1, true, 0.05},
+      {"pose_shin_mean_deg", "pose fidelity, shin", "degrees", 2, 1, true, 0.05},
+      {"pose_upper_arm_mean_deg", "pose fidelity, upper arm", "degrees", 2, 1, true, 0.05},
+      {"pose_forearm_mean_deg", "pose fidelity, forearm", "degrees", 2, 1, true, 0.05},
+      {"pose_spine_mean_deg", "pose fidelity, spine", "degrees", 2, 1, true, 0.05},
+      {"hands_error_mean_H", "hands error, mean", "H", 4, 1, true, 0.0001},
+      {"bone_length_error_H", "bone length error", "H", 5, 1, true, 0.00001},
+      {"jerk_ratio", "jerk ratio (output / source)", "ratio", 2, 1, true, 0.01},
+      {"model_newly_outside_share", "newly outside (shipped model)", "% of joint-frames", 2, 100, true, 0.0001},
+      {"model2_newly_outside_share", "newly outside (held-out model)", "% of joint-frames", 2, 100, true, 0.0001},
   };
   return m;
 }
@@ -89,8 +90,7 @@ std::string verdict(const std::vector<PooledRow>& pooled, const std::vector<std:
     const double va = ra->value(m.column), vb = rb->value(m.column);
     if (!std::isfinite(va) || !std::isfinite(vb)) continue;
     ++compared;
-    // Matching: within 5% or 0.05 units of the other (fidelity in degrees).
-    const bool ok = match_is_enough ? va <= vb * 1.05 + 0.05 : va < vb;
+    const bool ok = match_is_enough ? va <= vb * 1.05 + m.match_slack : va < vb;
     if (ok) ++better;
     else worse.push_back(fmt::format("{} ({} {} against {} {})", body, cell(va * m.scale, m.decimals), a,
                                      cell(vb * m.scale, m.decimals), b));

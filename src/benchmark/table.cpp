@@ -37,7 +37,7 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text, const s
   std::vector<std::string> row;
   std::string field;
   bool quoted = false, was_quoted = false;
-  int line = 1, column = 0;
+  int line = 1, column = 0, quote_line = 0, quote_column = 0;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char ch = text[i];
     ++column;
@@ -59,6 +59,8 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text, const s
     if (ch == '"') {
       if (!field.empty() || was_quoted) throw ParseError({file, line, column}, "a quote inside an unquoted field");
       quoted = was_quoted = true;
+      quote_line = line;
+      quote_column = column;
     } else if (ch == ',') {
       row.push_back(std::move(field));
       field.clear();
@@ -77,7 +79,7 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text, const s
       field += ch;
     }
   }
-  if (quoted) throw ParseError({file, line, column}, "a quoted field is not closed");
+  if (quoted) throw ParseError({file, quote_line, quote_column}, "a quoted field is not closed");
   if (!field.empty() || !row.empty() || was_quoted) {
     row.push_back(std::move(field));
     rows.push_back(std::move(row));

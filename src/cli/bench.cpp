@@ -33,6 +33,12 @@ fs::path data_dir(const BenchArgs& a) {
   if (const char* e = std::getenv("VTMOTION_SHARED_DIR"); e && *e) return fs::path(e) / "data";
   for (const char* p : {"../shared/data", "shared/data"})
     if (fs::is_directory(p)) return p;
+  // Beside the project the binary was built in (build/vtmotion -> ../shared/data of the checkout).
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec)
+    for (const fs::path& p : {exe.parent_path() / ".." / ".." / "shared" / "data", exe.parent_path() / ".." / "shared" / "data"})
+      if (fs::is_directory(p)) return fs::weakly_canonical(p);
   return "../shared/data";
 }
 

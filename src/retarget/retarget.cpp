@@ -163,6 +163,7 @@ struct Slot {
   Vec3 bone_a = Vec3::Zero();  // rest vector from the joint to its primary child, joint frame
   int parent_slot = -1;        // owner of the parent joint, -1 when fixed
   bool use_left_axis = false;  // the secondary axis of its frame is the body's left, else forward
+  bool body_frames = false;    // its reference frames are the bodies' (no usable bone to its primary child)
   // Reference frames (world) at the reference postures: target and source.
   Mat3 target_ref_frame = Mat3::Identity(), source_ref_frame = Mat3::Identity();
   bool has_frames = false;
@@ -315,18 +316,30 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
   const Posture ref_t = reference_posture(target_reference, mt, sum.target_reference, body_t);
   const Vec3 up = principal_axis(body_s.world_from_body.col(1));
   for (auto& s : slots) {
-    if (s.primary_child < 0) continue;
-    const Vec3 pt = ref_t.position[s.primary_child] - ref_t.position[s.joint];
-    const Vec3 ps = ref_s.position[s.source_primary_child] - ref_s.position[s.source_joint];
-    if (!(pt.norm() > 0) || !(ps.norm() > 0)) continue;
-    s.use_left_axis = std::abs(ps.normalized().dot(body_s.world_from_body.col(2))) > 0.7;
-    const int axis = s.use_left_axis ? 0 : 2;
-    const auto ft = triad(pt, body_t.world_from_body.col(axis));
-    const auto fs = triad(ps, body_s.world_from_body.col(axis));
-    if (!ft || !fs) continue;
-    s.target_ref_frame = *ft;
-    s.source_ref_frame = *fs;
-    s.has_frames = true;
+    if (s.primary_child >= 0) {
+      const Vec3 pt = ref_t.position[s.primary_child] - ref_t.position[s.joint];
+      const Vec3 ps = ref_s.position[s.source_primary_child] - ref_s.position[s.source_joint];
+      if (pt.norm() > 0 && ps.norm() > 0) {
+        s.use_left_axis = std::abs(ps.normalized().dot(body_s.world_from_body.col(2))) > 0.7;
+        const int axis = s.use_left_axis ? 0 : 2;
+        const auto ft = triad(pt, body_t.world_from_body.col(axis));
+        const auto fs = triad(ps, body_s.world_from_body.col(axis));
+        if (ft && fs) {
+          s.target_ref_frame = *ft;
+          s.source_ref_frame = *fs;
+          s.has_frames = true;
+        }
+      }
+    }
+    // No usable bone on one rig (CMU's Hips -> LowerBack has length 0) at the root or a joint with
+    // children: the bodies' frames (hip line, up), so that a target reference posture turned away from
+    // the source's (a posed frame 0) does not turn the output.
+    if (!s.has_frames && (s.primary_child >= 0 || s.parent_slot < 0)) {
+      s.target_ref_frame = body_t.world_from_body;
+      s.source_ref_frame = body_s.world_from_body;
+      s.has_frames = true;
+      s.body_frames = true;
+    }
   }
   // world rotation corrections C = F_s F_t^T; leaves use their parent slot's.
   std::vector<Mat3> correction(static_cast<std::size_t>(slot_count), Mat3::Identity());
@@ -373,7 +386,7 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
         const Vec3 d = src[i].position[s.source_primary_child] - src[i].position[s.source_joint];
         if (d.norm() > 0) {
           source_dir[static_cast<std::size_t>(i) * slot_count + k] = d.normalized();
-          if (exact && s.has_frames) {
+          if (exact && s.has_frames && !s.body_frames) {
             const int axis = s.use_left_axis ? 0 : 2;
             const Vec3 sec = delta_s * body_s.world_from_body.col(axis);
             if (const auto fp = triad(d, sec)) w = *fp * s.target_ref_frame.transpose() * ref_t.rotation[s.joint];

@@ -1,0 +1,186 @@
+// vtmotion sample --skeleton SKEL.bvh [--model M] --count N [--seed S] [--method uniform|box|vt] -o OUT.bvh
+//   [--summary S.json]: random postures (or, with --motion, a random motion) for a skeleton.
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "cli/arguments.hpp"
+#include "cli/common.hpp"
+#include "cli/outputs.hpp"
+#include "cli/region_options.hpp"
+#include "vtmotion/filmstrip.hpp"
+#include "vtmotion/learn.hpp"
+#include "vtmotion/sampling.hpp"
+
+namespace vtmotion::cli {
+namespace {
+
+struct SampleArgs {
+  std::vector<std::string> skeleton;
+  std::string model, method = "vt", output, summary, keep, pose, filmstrip, profile, speeds;
+  std::vector<std::string> train;
+  int count = 100;
+  std::uint64_t seed = 1;
+  int threads = 1;
+  int max_attempts = 1000;
+  bool no_floor = false, random_heading = false, no_reject = false, reject = false;
+  bool motion = false;
+  int frames = 300;
+  double fps = 30.0;
+};
+
+// "FILE:FRAME" (the last ':' followed by digits), or FILE alone (frame 0).
+std::pair<std::string, int> split_pose(const std::string& text) {
+  const auto colon = text.rfind(':');
+  if (colon != std::string::npos && colon + 1 < text.size() &&
+      text.find_first_not_of("0123456789", colon + 1) == std::string::npos) {
+    try {
+      return {text.substr(0, colon), std::stoi(text.substr(colon + 1))};
+    } catch (const std::exception&) {
+      throw UsageError("--pose: frame number too large in '" + text + "'");
+    }
+  }
+  return {text, 0};
+}
+
+nlohmann::json counts_json(const SampleCounts& c) {
+  nlohmann::json j;
+  j["postures"] = c.postures;
+  j["attempts"] = c.attempts;
+  j["accepted_at_first_attempt"] = c.accepted_first;
+  j["redrawn"] = c.attempts - c.postures;
+  j["never_passed"] = c.exhausted;
+  j["redrawn_outside_by_joint"] = c.outside;
+  j["redrawn_self_intersection_by_pair"] = c.self_intersection;
+  j["degenerate"] = c.degenerate;
+  return j;
+}
+
+int run_sample(const SampleArgs& a) {
+  const auto method = parse_sample_method(a.method);
+  if (!method) throw UsageError("--method: '" + a.method + "' is not uniform, box or vt");
+  std::vector<std::string> inputs = a.skeleton;
+  if (!a.model.empty()) inputs.push_back(a.model);
+  for (const auto& t : a.train) inputs.push_back(t);
+  refuse_output_over_inputs(a.output, inputs);
+  if (!a.summary.empty()) refuse_output_over_inputs(a.summary, inputs, "--summary");
+  if (!a.filmstrip.empty()) refuse_output_over_inputs(a.filmstrip, inputs, "--filmstrip");
+  if (!a.keep.empty() && a.pose.empty()) throw UsageError("--keep needs --pose FILE:FRAME");
+  if (*method == SampleMethod::box && a.train.empty())
+    throw UsageError("--method box needs --train FILES... (motions on the same rig: the channel ranges)");
+
+  MotionFile skeleton = load_motion(a.skeleton);
+  RigProfile storage;
+  SampleOptions opt;
+  opt.method = *method;
+  opt.seed = a.seed;
+  opt.max_attempts = a.max_attempts;
+  opt.feet_on_floor = !a.no_floor;
+  opt.random_heading = a.random_heading;
+  // vt redraws by default; the baselines are what rigs do (no region check) unless --reject.
+  const bool reject = a.reject || (*method == SampleMethod::vt && !a.no_reject);
+  opt.reject_outside = reject;
+  opt.reject_self_intersection = reject;
+  opt.profile = resolve_profile(a.profile, storage);
+  std::string model_path;
+  std::optional<RegionModel> model;
+  if (*method == SampleMethod::vt || reject || !a.keep.empty()) model = load_model_or_default(a.model, &model_path);
+  ChannelBox box;
+  if (*method == SampleMethod::box) {
+    std::vector<MotionFile> files;
+    for (const auto& in : collect_motion_inputs(a.train)) files.push_back(load_motion_input(in));
+    std::vector<const MotionFile*> ptrs;
+    for (const auto& f : files) ptrs.push_back(&f);
+    box = channel_box_from_motions(skeleton.skeleton, ptrs);
+    opt.box = &box;
+  }
+  MotionFile pose;
+  if (!a.keep.empty()) {
+    const auto [file, frame] = split_pose(a.pose);
+    pose = load_motion({file});
+    opt.keep = keep_group_joints(a.keep);
+    opt.keep_pose = &pose;
+    opt.keep_frame = frame;
+  }
+  const PostureSampler sampler(skeleton, model ? &*model : nullptr, opt);
+
+  SampleCounts counts;
+  Motion out;
+  const int threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  {
+    Progress bar("sample", a.count);
+    out = sampler.sample_postures(a.count, counts, threads, [&](int done, int) { bar.update(done); });
+    bar.finish();
+  }
+  write_output(a.output, write_bvh(sampler.skeleton(), out));
+  if (!a.filmstrip.empty()) {
+    FilmstripOptions fo;
+    fo.views = {FilmstripView::Front, FilmstripView::Side};
+    fo.frames = evenly_spaced_frames(out.frame_count, std::min(out.frame_count, 20));
+    fo.title = fmt::format("vtmotion sample --method {} --seed {} ({})", a.method, a.seed,
+                           std::filesystem::path(a.skeleton.back()).filename().string());
+    fo.figure_height_px = 120;
+    write_output(a.filmstrip, draw_filmstrip(sampler.skeleton(), out, fo).svg);
+  }
+  nlohmann::json j;
+  j["skeleton"] = a.skeleton.back();
+  j["profile"] = sampler.mapping().profile;
+  j["method"] = a.method;
+  j["seed"] = a.seed;
+  j["model"] = model_path;
+  j["frames"] = out.frame_count;
+  j["frame_time"] = out.frame_time;
+  j["counts"] = counts_json(counts);
+  {
+    auto& dj = j["joints"] = nlohmann::json::array();
+    for (std::size_t k = 0; k < sampler.joints().size(); ++k)
+      dj.push_back({{"joint", sampler.joints()[k].name}, {"drawn", static_cast<bool>(sampler.drawn()[k])}});
+  }
+  if (*method == SampleMethod::box) j["box"] = box.source;
+  if (!a.summary.empty()) write_output(a.summary, json_text(j) + "\n");
+  const long long redrawn = counts.attempts - counts.postures;
+  std::cerr << fmt::format("{} {}: {} {} ({} attempts, {} redrawn, {} never passed) -> {}\n", a.method,
+                           sampler.mapping().profile, out.frame_count, "postures", counts.attempts,
+                           redrawn, counts.exhausted, a.output);
+  return 0;
+}
+
+void setup(CLI::App& app, Runner& run) {
+  app.description(
+      "Random postures for a skeleton, one per frame, drawn from the feasible regions of a region model (method vt: "
+      "every joint's (zeta, omega) from its learned density, placed with the skeleton's bone lengths, turned into "
+      "Euler angles in the skeleton's channel orders; postures with a joint outside its region, checked as `check` "
+      "does, or intersecting themselves, capsules around the bones, are redrawn), or by a baseline: uniform random "
+      "Euler angles, or per-channel Euler boxes from training data (--method box --train FILES). The same seed gives "
+      "the same file on any machine. Exit codes: 0 done, "
+      "1 a bad input file or another error, 2 bad usage.");
+  auto a = std::make_shared<SampleArgs>();
+  app.add_option("--skeleton", a->skeleton, "the skeleton: FILE.bvh or SKELETON.asf MOTION.amc (any mapped humanoid rig)")
+      ->required()
+      ->expected(1, 2);
+  app.add_option("--model", a->model, "region model (default: the shipped model)");
+  app.add_option("--count", a->count, "number of postures")->default_val(100)->check(CLI::Range(0, 10000000));
+  app.add_option("--seed", a->seed, "random seed")->default_val(1);
+  app.add_option("--method", a->method, "vt, uniform or box")->default_val("vt");
+  app.add_option("-o,--output", a->output, "output BVH")->required();
+  app.add_option("--summary", a->summary, "JSON: how many postures were redrawn, per reason");
+  app.add_option("--filmstrip", a->filmstrip, "SVG filmstrip of 20 postures (front and side)");
+  app.add_option("--train", a->train, "training motions for --method box (files, folders, @lists)");
+  app.add_option("--keep", a->keep, "joints kept from --pose: legs, arms, spine, left-leg, ..., or joint names (comma-separated)");
+  app.add_option("--pose", a->pose, "FILE[:FRAME], the posture --keep takes joints from");
+  app.add_option("--threads", a->threads, "threads (0 = all cores)")->default_val(1)->check(CLI::Range(0, 1024));
+  app.add_option("--max-attempts", a->max_attempts, "draws per posture before the last is kept")->default_val(1000)->check(CLI::Range(1, 100000000));
+  app.add_flag("--no-floor", a->no_floor, "do not put the lowest foot point on the floor");
+  app.add_flag("--random-heading", a->random_heading, "turn each posture about the up axis by a random angle");
+  app.add_flag("--no-reject", a->no_reject, "vt: keep every draw (no region check, no self-intersection test)");
+  app.add_flag("--reject", a->reject, "uniform, box: redraw postures outside a region or intersecting themselves, as vt does");
+  app.add_option("--profile", a->profile, "rig profile name or profile JSON file (default: the best built-in)");
+  run = [=] { return run_sample(*a); };
+}
+Register reg("sample", setup);
+
+}  // namespace
+}  // namespace vtmotion::cli

@@ -1,0 +1,304 @@
+// Random postures from the feasible regions (sampling.hpp) and Euler channels from positions
+// (pose_from_positions.hpp).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <set>
+
+#include "test_data.hpp"
+#include "vtmotion/bvh.hpp"
+#include "vtmotion/check.hpp"
+#include "vtmotion/kinematics.hpp"
+#include "vtmotion/pose_from_positions.hpp"
+#include "vtmotion/region_model.hpp"
+#include "vtmotion/sampling.hpp"
+
+namespace vtmotion {
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+namespace td = testing_data;
+
+MotionFile cmu_walk() { return read_bvh(td::data_file("cmu-mb/02_01.bvh")); }
+
+std::vector<Vec3> fk(const Skeleton& sk, const double* channels) {
+  KinematicsWorkspace<double> ws;
+  forward_kinematics(sk, channels, ws);
+  return ws.world_position;
+}
+
+TEST(SampleRandom, KnownValuesAndUniformRange) {
+  // splitmix64 from state 0: the reference implementation's first outputs.
+  std::uint64_t st = 0;
+  EXPECT_EQ(splitmix64(st), 0xe220a8397b1dcdafULL);
+  EXPECT_EQ(splitmix64(st), 0x6e789e6aa1b965f4ULL);
+  SampleRandom a(42), b(42), c(43);
+  bool differs = false;
+  for (int i = 0; i < 1000; ++i) {
+    const double x = a.uniform();
+    EXPECT_EQ(x, b.uniform());
+    differs = differs || x != c.uniform();
+    EXPECT_GE(x, 0.0);
+    EXPECT_LT(x, 1.0);
+  }
+  EXPECT_TRUE(differs);
+  // The mean of many uniforms is near 1/2 (sd of the mean 0.0029 for 10,000 draws).
+  SampleRandom d(7);
+  double sum = 0;
+  for (int i = 0; i < 10000; ++i) sum += d.uniform();
+  EXPECT_NEAR(sum / 10000, 0.5, 0.015);
+}
+
+TEST(PoseFromPositions, BestRotationRecoversAKnownRotation) {
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  const std::vector<Vec3> from{{1, 0, 0}, {0, 1, 0}, {0.3, -0.2, 1}};
+  std::vector<Vec3> to;
+  for (const auto& v : from) to.push_back(r * v * 2.5);
+  EXPECT_LT((best_rotation(from, to) - r).norm(), 1e-12);
+  // One pair: the smallest rotation (about a x b).
+  const Eigen::Matrix3d one = best_rotation({Vec3(1, 0, 0)}, {Vec3(0, 1, 0)});
+  EXPECT_LT((one * Vec3(1, 0, 0) - Vec3(0, 1, 0)).norm(), 1e-15);
+  EXPECT_LT((one * Vec3(0, 0, 1) - Vec3(0, 0, 1)).norm(), 1e-15);
+}
+
+// Every frame of a real CMU walk: positions -> channels -> positions gives every joint back to 1e-9 of the
+// body's size (every bone of this rig has its own rotating joint), and the Euler triples reproduce the
+// rotations they were extracted from.
+TEST(PoseFromPositions, RoundTripOfARealWalkTo1e9) {
+  const MotionFile m = cmu_walk();
+  const Skeleton& sk = m.skeleton;
+  std::vector<char> placed(static_cast<std::size_t>(sk.joint_count()), 0);
+  // Placed: every joint that is not zero-length (zero-length ones share their parent's position).
+  const auto zero = zero_length_joints(sk);
+  for (int j = 0; j < sk.joint_count(); ++j) placed[j] = !zero[j];
+  const PoseFitPlan plan = pose_fit_plan(sk, placed);
+  std::vector<double> channels(static_cast<std::size_t>(sk.channel_count()));
+  double worst = 0;
+  for (int f = 1; f < m.motion.frame_count; f += 7) {
+    const auto x = fk(sk, m.motion.frame(f).data());
+    channels_from_positions(sk, plan, x.data(), m.motion.frame(f).data(), channels.data());
+    const auto y = fk(sk, channels.data());
+    for (int j = 0; j < sk.joint_count(); ++j) worst = std::max(worst, (x[j] - y[j]).norm());
+  }
+  EXPECT_LT(worst / sk.rest_height(), 1e-9) << worst;
+}
+
+TEST(Capsules, SegmentDistanceHandMade) {
+  // Crossing segments 1 apart (x axis at z=0, y axis at z=1).
+  EXPECT_NEAR(segment_distance(Vec3(-1, 0, 0), Vec3(1, 0, 0), Vec3(0, -1, 1), Vec3(0, 1, 1)), 1.0, 1e-15);
+  // Parallel, overlapping: 2 apart.
+  EXPECT_NEAR(segment_distance(Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(1, 2, 0), Vec3(3, 2, 0)), 2.0, 1e-15);
+  // Collinear, disjoint: end to end 1.
+  EXPECT_NEAR(segment_distance(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0), Vec3(5, 0, 0)), 1.0, 1e-15);
+  // A point and a segment: 3-4-5.
+  EXPECT_NEAR(segment_distance(Vec3(3, 4, 0), Vec3(3, 4, 0), Vec3(0, 0, 0), Vec3(0, -5, 0)), 5.0, 1e-15);
+}
+
+// Hand-made postures on the CMU skeleton: the rest pose does not intersect; the left hand moved into the
+// middle of the trunk does (LeftHand/trunk or LeftForeArm/trunk); the left foot moved onto the right shin does.
+TEST(Capsules, HandMadeIntersectingAndNonIntersectingPostures) {
+  const MotionFile m = cmu_walk();
+  const Skeleton& sk = m.skeleton;
+  const HumanoidMapping map = map_humanoid(sk);
+  const CapsuleBody body(sk, map);
+  std::vector<Vec3> x = sk.rest_positions();
+  EXPECT_FALSE(body.intersection(x.data())) << *body.intersection(x.data());
+  // The standing frame 1 of the walk does not intersect either.
+  const auto walk = fk(sk, m.motion.frame(1).data());
+  EXPECT_FALSE(body.intersection(walk.data()));
+  const int hips = *map.joint_of("Hips"), spine1 = *map.joint_of("Spine1");
+  const int lfore = *map.joint_of("LeftForeArm"), lhand = *map.joint_of("LeftHand");
+  std::vector<Vec3> y = x;
+  const Vec3 belly = 0.5 * (x[hips] + x[spine1]);
+  const Vec3 move = belly - y[lhand];
+  // Move the forearm and everything below it rigidly so the wrist is at the belly.
+  for (int j = lfore; j < sk.joint_count(); ++j) {
+    int a = j;
+    while (a >= 0 && a != lfore) a = sk.parent(a);
+    if (a == lfore) y[j] += move;
+  }
+  const auto hit = body.intersection(y.data());
+  ASSERT_TRUE(hit);
+  EXPECT_TRUE(*hit == "LeftForeArm/trunk" || *hit == "LeftHand/trunk") << *hit;
+  // The left shin over the right shin.
+  std::vector<Vec3> z = x;
+  const int lleg = *map.joint_of("LeftLeg"), rleg = *map.joint_of("RightLeg");
+  const Vec3 shift = z[rleg] - z[lleg];
+  for (int j = lleg; j < sk.joint_count(); ++j) {
+    int a = j;
+    while (a >= 0 && a != lleg) a = sk.parent(a);
+    if (a == lleg) z[j] += shift;
+  }
+  const auto legs = body.intersection(z.data());
+  ASSERT_TRUE(legs);
+  EXPECT_NE(legs->find("Leg"), std::string::npos) << *legs;
+}
+
+TEST(PostureSampler, SameSeedSameFileOtherSeedOtherFile) {
+  const MotionFile m = cmu_walk();
+  const RegionModel model = read_default_model();
+  SampleOptions o;
+  o.seed = 5;
+  const PostureSampler s(m, &model, o);
+  SampleCounts c1, c2, c3;
+  const Motion a = s.sample_postures(40, c1, 1);
+  const Motion b = s.sample_postures(40, c2, 2);  // threads do not change the result
+  EXPECT_EQ(write_bvh(s.skeleton(), a), write_bvh(s.skeleton(), b));
+  EXPECT_EQ(c1.attempts, c2.attempts);
+  SampleOptions o2 = o;
+  o2.seed = 6;
+  const PostureSampler s2(m, &model, o2);
+  const Motion c = s2.sample_postures(40, c3, 1);
+  EXPECT_NE(write_bvh(s.skeleton(), a), write_bvh(s.skeleton(), c));
+}
+
+// Every sampled posture is inside every region as `check` measures it (check_motion on the written BVH read
+// back), with no self-intersection; joints drawn and verified both.
+TEST(PostureSampler, EveryPostureInsideAsCheckMeasures) {
+  const MotionFile m = cmu_walk();
+  const RegionModel model = read_default_model();
+  SampleOptions o;
+  o.seed = 11;
+  const PostureSampler s(m, &model, o);
+  EXPECT_EQ(s.joints().size(), 18u);
+  int drawn = 0;
+  for (char d : s.drawn()) drawn += d;
+  EXPECT_GE(drawn, 16);
+  SampleCounts counts;
+  const Motion out = s.sample_postures(200, counts, 2);
+  EXPECT_EQ(counts.exhausted, 0);
+  const MotionFile back = parse_bvh(write_bvh(s.skeleton(), out), "sampled.bvh");
+  CheckOptions co;
+  co.humanoid_test = false;
+  const CheckResult r = check_motion(back, model, co);
+  EXPECT_EQ(r.joints.size(), 18u);
+  EXPECT_EQ(r.frames_outside, 0);
+  for (const auto& jc : r.joints) EXPECT_EQ(jc.undefined_frames, 0) << jc.joint;
+  for (int f = 0; f < back.motion.frame_count; ++f) {
+    const auto x = fk(back.skeleton, back.motion.frame(f).data());
+    EXPECT_FALSE(s.capsules().intersection(x.data())) << "frame " << f;
+  }
+}
+
+// The drawn positions become channels exactly: the angles measured on the channels' forward kinematics are
+// the angles measured on the drawn positions (to 1e-9 degrees) for every model joint.
+TEST(PostureSampler, DrawnPositionsSurviveTheEulerConversion) {
+  const MotionFile m = cmu_walk();
+  const RegionModel model = read_default_model();
+  SampleOptions o;
+  o.feet_on_floor = false;
+  const PostureSampler s(m, &model, o);
+  const std::size_t nj = s.joints().size();
+  std::vector<double> z1(nj), w1(nj), z2(nj), w2(nj), ch(static_cast<std::size_t>(s.skeleton().channel_count()));
+  double worst = 0;
+  for (int i = 0; i < 50; ++i) {
+    SampleRandom r(3, static_cast<std::uint64_t>(i));
+    std::vector<Vec3> x;
+    ASSERT_TRUE(s.draw_positions(r, x));
+    s.measure(x.data(), z1.data(), w1.data());
+    s.channels_from(x, nullptr, ch.data());
+    const auto y = fk(s.skeleton(), ch.data());
+    s.measure(y.data(), z2.data(), w2.data());
+    for (std::size_t k = 0; k < nj; ++k) {
+      worst = std::max(worst, std::abs(z1[k] - z2[k]));
+      double dw = std::abs(w1[k] - w2[k]);
+      worst = std::max(worst, std::min(dw, 360 - dw));
+    }
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
+// Baselines: uniform postures almost never land inside every region (validate measures 100% outside);
+// box postures stay inside the training channels' ranges.
+TEST(PostureSampler, BaselinesDrawWhatTheySay) {
+  const MotionFile m = cmu_walk();
+  const RegionModel model = read_default_model();
+  SampleOptions o;
+  o.method = SampleMethod::uniform;
+  o.reject_outside = false;
+  o.reject_self_intersection = false;
+  const PostureSampler u(m, &model, o);
+  SampleCounts cu;
+  const Motion mu = u.sample_postures(100, cu, 1);
+  int inside = 0;
+  for (int f = 0; f < mu.frame_count; ++f) inside += u.judge(mu.frame(f).data()).outside.empty();
+  EXPECT_LE(inside, 1);
+  const ChannelBox box = channel_box_from_motions(m.skeleton, {&m});
+  o.method = SampleMethod::box;
+  o.box = &box;
+  const PostureSampler b(m, &model, o);
+  SampleCounts cb;
+  const Motion mb = b.sample_postures(100, cb, 1);
+  const auto lfore = *b.mapping().joint_of("LeftForeArm");
+  const JointLayout& l = m.skeleton.layout(lfore);
+  for (int f = 0; f < mb.frame_count; ++f)
+    for (int k = 0; k < l.rotation_count; ++k) {
+      const auto c = static_cast<std::size_t>(l.rotation_channel[k]);
+      EXPECT_GE(mb.frame(f)[c], box.lo[c]);
+      EXPECT_LE(mb.frame(f)[c], box.hi[c]);
+    }
+}
+
+// --keep legs: the legs' angles are those of the given frame.
+TEST(PostureSampler, KeptLegsKeepTheirAngles) {
+  const MotionFile m = cmu_walk();
+  const RegionModel model = read_default_model();
+  SampleOptions o;
+  o.keep = keep_group_joints("legs");
+  o.keep_pose = &m;
+  o.keep_frame = 100;
+  const PostureSampler s(m, &model, o);
+  SampleCounts c;
+  const Motion out = s.sample_postures(5, c, 1);
+  const std::size_t nj = s.joints().size();
+  std::vector<double> z0(nj), w0(nj), z(nj), w(nj);
+  const auto x0 = fk(m.skeleton, m.motion.frame(100).data());
+  s.measure(x0.data(), z0.data(), w0.data());
+  for (int f = 0; f < out.frame_count; ++f) {
+    const auto x = fk(s.skeleton(), out.frame(f).data());
+    s.measure(x.data(), z.data(), w.data());
+    for (std::size_t k = 0; k < nj; ++k) {
+      const std::string& n = s.joints()[k].name;
+      if (!s.drawn()[k] || (n != "LeftLeg" && n != "LeftFoot" && n != "RightLeg" && n != "RightFoot")) continue;
+      EXPECT_NEAR(z[k], z0[k], 1e-6) << n;
+      EXPECT_NEAR(w[k], w0[k], 1e-6) << n;
+    }
+  }
+  EXPECT_THROW(keep_group_joints("tail"), Error);
+}
+
+}  // namespace
+}  // namespace vtmotion
+
+namespace vtmotion {
+namespace {
+
+// Other rigs through their canonical names (the synthetic CC_Base and Bandai Namco rigs of the 02_01 walk):
+// every posture passes the checks of the sampler (regions measured with the rig's calibration from its
+// standing frame 0, capsules), and the written BVH keeps the rig's joints and channel layout.
+TEST(PostureSampler, OtherRigsThroughCanonicalNames) {
+  const RegionModel model = read_default_model();
+  for (const char* name : {"ccbase_02_01.bvh", "bandai_02_01.bvh", "mixamo_02_01.bvh"}) {
+    const MotionFile m = read_bvh(testing_data::synthetic_file(name));
+    SampleOptions o;
+    o.seed = 2;
+    o.max_attempts = 5000;
+    const PostureSampler s(m, &model, o);
+    EXPECT_EQ(s.joints().size(), 18u) << name;
+    SampleCounts c;
+    const Motion out = s.sample_postures(30, c, 2);
+    EXPECT_EQ(c.exhausted, 0) << name;
+    const MotionFile back = parse_bvh(write_bvh(s.skeleton(), out), name);
+    ASSERT_EQ(back.skeleton.joint_count(), m.skeleton.joint_count()) << name;
+    // The writer may change the channel layout (Bandai Namco's constant position channels are dropped): judge
+    // the positions of the file read back.
+    for (int f = 0; f < back.motion.frame_count; ++f) {
+      const auto x = fk(back.skeleton, back.motion.frame(f).data());
+      EXPECT_TRUE(s.judge_positions(x.data()).ok()) << name << " " << f;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace vtmotion

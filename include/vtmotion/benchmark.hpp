@@ -132,8 +132,8 @@ BenchReport bench_report(const std::vector<BenchRow>& rows, const BenchReportInf
 // left out (said in the Markdown).
 struct BenchFigureOptions {
   std::string trace_body = "long legs";      // falls back to the first body with a walk
-  std::string heatmap_body = "knee shift, source root height";
-  std::string heatmap_joint = "LeftLeg";
+  std::string heatmap_body = "short arms, hands absolute";  // falls back to the trace body
+  std::string heatmap_joint = "RightForeArm";
   const RegionModel* model = nullptr;        // for the heat map (nullptr: no heat map)
 };
 void bench_figures(const BenchOptions& options, const std::vector<BenchRow>& rows, const BenchFigureOptions& figures,

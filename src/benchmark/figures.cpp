@@ -22,7 +22,7 @@ const char* colour_of(const std::string& m) {
   if (m == "source") return "#222222";
   if (m == "copy") return "#9a9a9a";
   if (m == "ik") return "#4a90d9";
-  if (m == "vt") return "#d9534f";
+  if (m == "vt") return "#ff7f0e";
   return "#8e6bbf";
 }
 
@@ -122,8 +122,9 @@ void heatmap(const BenchOptions& o, const std::vector<BenchRow>& rows, const Ben
   const FeasibleRegion region(*h, *fo.model, co.region);
   in.inside = region.inside();
   const auto [src_traj, src_out] = trajectory(read_bvh(motion.file));
-  in.trajectory = src_traj;
-  in.trajectory_label = fmt::format("source {} ({:.1f}% outside)", motion.name, 100 * src_out);
+  in.more_trajectories.push_back({fmt::format("source {} ({:.1f}% outside; filled dot = first, open = last)", motion.name,
+                                              100 * src_out),
+                                  "#111111", src_traj});
   for (const char* method : {"ik", "vt"}) {
     const BenchRow* r = find_row(rows, fo.heatmap_body, motion.name, method);
     if (!r) continue;
@@ -131,7 +132,7 @@ void heatmap(const BenchOptions& o, const std::vector<BenchRow>& rows, const Ben
     in.more_trajectories.push_back({fmt::format("{} on {} ({:.1f}% outside)", method, fo.heatmap_body, 100 * out),
                                     colour_of(method), t});
   }
-  if (in.more_trajectories.empty()) return;
+  if (in.more_trajectories.size() < 2) return;
   const std::string file = "plots/heatmap_" + bench_file_stem(fo.heatmap_joint) + ".svg";
   rep.files.emplace_back(file, draw_heatmap(in).svg);
   rep.markdown += fmt::format("\n## {} on {}: the source's, `ik`'s and `vt`'s trajectories over the learned region\n\n![]({})\n",
@@ -190,7 +191,11 @@ void bench_figures(const BenchOptions& o, const std::vector<BenchRow>& rows, con
       }
   }
   if (!body.empty()) traces(o, rows, body, *walk, rep);
-  if (fo.model) heatmap(o, rows, fo, *walk, rep);
+  if (fo.model) {
+    BenchFigureOptions h = fo;
+    if (!find_row(rows, h.heatmap_body, walk->name, "vt")) h.heatmap_body = body;
+    heatmap(o, rows, h, *walk, rep);
+  }
   filmstrips(o, rows, *walk, rep);
 }
 

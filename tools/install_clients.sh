@@ -1,7 +1,8 @@
 #!/bin/sh
 # Installs the independent BVH clients that tests/test_clients.cpp runs live: Assimp (CLI, headers
 # and library for shared/tools/clients/assimp_probe.cpp), Node + npm and three.js (BVHLoader), and
-# numpy for shared/tools/clients/ref_fk.py. Idempotent: installs only what is missing.
+# numpy for shared/tools/clients/ref_fk.py, and headless Chromium for the viewer page tests
+# (tests/test_view.cpp through tools/view_page_probe.py). Idempotent: installs only what is missing.
 # Blender is not installed unless --blender is given (636 MB; its agreement is checked against the
 # stored fixture tests/fixtures/blender/, see tools/make_blender_fixture.sh).
 #
@@ -39,6 +40,8 @@ need() {
 need assimp-utils
 need libassimp-dev
 need python3-numpy
+# The viewer page tests open pages in a real browser (Debian's chromium; VTMOTION_CHROMIUM names another).
+if [ -z "${VTMOTION_CHROMIUM:-}" ] && ! command -v chromium > /dev/null; then need chromium; fi
 command -v g++ > /dev/null || need g++
 # Node may come from elsewhere (e.g. NodeSource, which bundles npm and conflicts with Debian's npm):
 # install Debian's only when the commands are absent.
@@ -62,4 +65,5 @@ fi
 node -p "'three ' + require('$three/package.json').version + ' in $three'"
 assimp version 2> /dev/null | grep -i -m 1 'version' || true
 node --version
+command -v chromium > /dev/null && chromium --version 2> /dev/null || true
 echo "export VTMOTION_THREE_DIR=$prefix"

@@ -75,6 +75,7 @@ struct FootContactSummary {
   int frames = 0;           // contact frames
   double share = 0;         // of the motion frames
   int runs = 0;
+  std::vector<std::pair<int, int>> intervals;  // the source's contact runs, [begin, end) in output frames
   double drift_mean_l = 0, drift_max_l = 0;  // output plant drift over the runs, in target leg lengths
   double speed_mean_h = 0;  // output speed during contact frames, target heights per second
 };

@@ -10,11 +10,13 @@
 
 #include "cli/common.hpp"
 #include "cli/region_options.hpp"
+#include "cli/view_options.hpp"
 #include "vtmotion/body_scale.hpp"
 #include "vtmotion/check.hpp"
 #include "vtmotion/filmstrip.hpp"
 #include "vtmotion/learn.hpp"
 #include "vtmotion/retarget.hpp"
+#include "vtmotion/view_page.hpp"
 
 namespace vtmotion::cli {
 namespace {
@@ -22,13 +24,13 @@ namespace {
 struct RetargetArgs {
   std::vector<std::string> inputs;
   std::string output, target, scale, map, source_map, model, method = "vt", summary, frames, weights, hands = "relative",
-                                                              filmstrip;
+                                                              filmstrip, view;
   bool no_contacts = false;
   int jobs = 0;
 };
 
 nlohmann::json summary_json(const RetargetResult& r, const std::string& source, const std::string& output,
-                            const CheckResult* before, const CheckResult* after) {
+                            const CheckResult* before, const CheckResult* after, FrameRange range) {
   const RetargetSummary& s = r.summary;
   nlohmann::json j;
   j["source"] = source;
@@ -37,6 +39,8 @@ nlohmann::json summary_json(const RetargetResult& r, const std::string& source, 
   j["source_profile"] = s.source_profile;
   j["target_profile"] = s.target_profile;
   j["frames"] = s.frames;
+  j["first_frame"] = range.begin;  // output frame k is source frame first_frame + k * frame_step
+  j["frame_step"] = range.step;
   j["frame_time"] = r.motion.frame_time;
   j["leg_ratio"] = s.leg_ratio;
   j["source_height"] = s.source_height;
@@ -55,6 +59,7 @@ nlohmann::json summary_json(const RetargetResult& r, const std::string& source, 
                  {"frames", fc.frames},
                  {"share", fc.share},
                  {"runs", fc.runs},
+                 {"intervals", fc.intervals},
                  {"plant_drift_mean_L", fc.drift_mean_l},
                  {"plant_drift_max_L", fc.drift_max_l},
                  {"speed_mean_H_per_s", fc.speed_mean_h}});
@@ -119,6 +124,40 @@ std::string side_by_side(const MotionFile& source, const RetargetResult& r, Fram
   return out;
 }
 
+// Source (the retargeted frames) and result side by side, contacts from the retarget.
+std::string view_page(const RetargetArgs& a, const MotionFile& source, const RetargetResult& r, FrameRange range,
+                      const std::string& source_name, const std::string& output, const RegionModel* model) {
+  ViewPageOptions vo;
+  vo.three_dir = resolve_three_dir("");
+  std::optional<RegionModel> own;
+  if (!model) {
+    own = load_model_or_default(a.model);
+    model = &*own;
+  }
+  vo.model = model;
+  vo.title = "vtmotion retarget: " + source_name + " -> " + output;
+  std::vector<ViewContacts> contacts;
+  for (const auto& c : r.summary.contacts) contacts.push_back({c.joint, c.intervals});
+  ViewMotion src, out;
+  src.name = "source: " + std::filesystem::path(source_name).filename().string();
+  src.motion.skeleton = source.skeleton;
+  src.motion.source = source.source;
+  src.motion.motion.channel_count = source.motion.channel_count;
+  src.motion.motion.frame_time = source.motion.frame_time * range.step;
+  for (int f = range.begin; f < range.end; f += range.step) {
+    const auto row = source.motion.frame(f);
+    src.motion.motion.values.insert(src.motion.motion.values.end(), row.begin(), row.end());
+    ++src.motion.motion.frame_count;
+  }
+  src.contacts = contacts;
+  out.name = a.method + ": " + std::filesystem::path(output).filename().string();
+  out.motion.skeleton = r.skeleton;
+  out.motion.motion = r.motion;
+  out.motion.source = output;
+  out.contacts = contacts;
+  return build_view_page({src, out}, vo).html;
+}
+
 void require_distinct(const std::string& in, const std::string& out) {
   std::error_code ec;
   if (std::filesystem::exists(out, ec) && std::filesystem::equivalent(in, out, ec))
@@ -129,6 +168,7 @@ int run_one(const RetargetArgs& a, const std::vector<std::string>& inputs, const
             const RegionModel* model, const RegionPenaltyModel* fields, bool progress, std::string* summary_text) {
   const MotionFile source = load_motion(inputs);
   for (const auto& in : inputs) require_distinct(in, output);
+  if (!a.view.empty()) resolve_three_dir("");  // fail before the work when three.js is missing
   RigProfile src_storage, tgt_storage;
   RetargetOptions opt;
   opt.source_profile = resolve_profile(a.source_map, src_storage);
@@ -194,13 +234,16 @@ int run_one(const RetargetArgs& a, const std::vector<std::string>& inputs, const
     co.profile = opt.target_profile;
     after = check_motion(produced, *model, co);
   }
+  const FrameRange range = resolve(opt.frames, source.motion.frame_count);
+  // The page is made before anything is written, so a failure leaves no output.
+  const std::string page = a.view.empty() ? std::string() : view_page(a, source, r, range, inputs.back(), output, model);
   write_output(output, bvh);
-  const nlohmann::json j = summary_json(r, inputs.back(), output, before ? &*before : nullptr, after ? &*after : nullptr);
+  const nlohmann::json j =
+      summary_json(r, inputs.back(), output, before ? &*before : nullptr, after ? &*after : nullptr, range);
   if (!a.summary.empty() && summary_text) *summary_text = j.dump(2) + "\n";
-  if (!a.filmstrip.empty()) {
-    const FrameRange fr = resolve(opt.frames, source.motion.frame_count);
-    write_output(a.filmstrip, side_by_side(source, r, fr, "source: " + inputs.back(), a.method + ": " + output));
-  }
+  if (!a.filmstrip.empty())
+    write_output(a.filmstrip, side_by_side(source, r, range, "source: " + inputs.back(), a.method + ": " + output));
+  if (!a.view.empty()) write_output(a.view, page);
   // One line for people.
   double drift = 0, speed = 0;
   int n = 0;
@@ -252,6 +295,7 @@ int run_retarget(const RetargetArgs& a) {
         std::string summary;
         RetargetArgs one = a;
         one.filmstrip.clear();
+        one.view.clear();
         run_one(one, {in}, out, model ? &*model : nullptr, fields ? &*fields : nullptr, false, &summary);
         if (!a.summary.empty()) write_output((std::filesystem::path(a.summary) / (stem + ".json")).string(), summary);
       } catch (const std::exception& e) {
@@ -295,6 +339,9 @@ void setup(CLI::App& app, Runner& run) {
                                       "hand positions, scaled like the root)");
   app.add_flag("--no-contacts", a->no_contacts, "do not plant feet");
   app.add_option("--filmstrip", a->filmstrip, "also write an SVG filmstrip: source and result, one above the other");
+  app.add_option("--view", a->view,
+                 "also write a viewer page (HTML, see vtmotion view): source and result side by side, contacts from "
+                 "this retarget; three.js from $VTMOTION_THREE_DIR or build/threejs");
   app.add_option("--jobs", a->jobs, "parallel files with several sources (default: all cores)");
   run = [a] { return run_retarget(*a); };
 }

@@ -838,6 +838,7 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
       c.joint = feet[k].canonical;
       c.target_joint = ts.joint(feet[k].target).name;
       c.runs = static_cast<int>(contacts[k].runs.size());
+      c.intervals = contacts[k].runs;
       double speed_sum = 0;
       int speed_n = 0;
       for (const auto& run : contacts[k].runs) {

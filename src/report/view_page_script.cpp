@@ -174,7 +174,7 @@ async function main() {
 
   const COLOURS = {
     0: new THREE.Color(0x7d4fb3), 1: new THREE.Color(0x3a9d4a), 2: new THREE.Color(0xe8a317), 3: new THREE.Color(0xd7261e),
-    none: new THREE.Color(0x9a9a9a), selected: new THREE.Color(0x1f5fff),
+    none: new THREE.Color(0x9a9a9a),
   };
   const contactMat = new THREE.MeshBasicMaterial({ color: 0x2b6fd6, transparent: true, opacity: 0.75, depthWrite: false });
   const plantMat = new THREE.MeshBasicMaterial({ color: 0x2b6fd6, transparent: true, opacity: 0.25, depthWrite: false });
@@ -208,8 +208,12 @@ async function main() {
       j.ends.forEach((e) => { const b = new THREE.Bone(); b.name = j.name + '_EndSite'; b.position.set(e[0], e[1], e[2]); M.bones[i].add(b); M.ends.push({ joint: i, bone: b }); });
     });
     M.segments = [];
+    // A root above the hips (Bandai Namco's joint_Root, CC_Base's RL_BoneRoot: a point on the floor at the
+    // origin) gets no bones to its children: they would cross the floor to wherever the body is.
+    const hasHips = m.joints.some((j) => j.canonical === 'Hips');
+    const bareRoot = (p) => p >= 0 && m.joints[p].parent < 0 && hasHips && m.joints[p].canonical !== 'Hips';
     m.joints.forEach((j, i) => {
-      if (j.parent >= 0) M.segments.push({ a: M.bones[j.parent], b: M.bones[i], joint: i, pick: i });
+      if (j.parent >= 0 && !bareRoot(j.parent)) M.segments.push({ a: M.bones[j.parent], b: M.bones[i], joint: i, pick: i });
     });
     M.ends.forEach((e) => M.segments.push({ a: M.bones[e.joint], b: e.bone, joint: -1, pick: e.joint }));
     M.segments.forEach((sg) => { sg.index = segCount++; segOwner.push({ motion: mi, joint: sg.pick }); });
@@ -266,16 +270,17 @@ async function main() {
       worldOf(sg.a, tv); worldOf(sg.b, tw);
       td.copy(tw).sub(tv);
       const len = td.length();
+      const isSel = selected && selected.motion === M.mi && selected.joint === sg.pick && sg.joint >= 0;
       if (len > 1e-9) {
-        ts.set(r, len, r);
+        const rr = isSel ? 2 * r : r;  // the selected joint's bone drawn thicker, in its state's colour
+        ts.set(rr, len, rr);
         tr.setFromUnitVectors(UP, td.divideScalar(len));
         tv.addScaledVector(td, 0.5 * len);
       } else ts.set(0, 0, 0);
       tm.compose(tv, tr, ts);
       bonesMesh.setMatrixAt(sg.index, tm);
       const st = sg.joint >= 0 ? stateOf(M, sg.joint, f) : -1;
-      const isSel = selected && selected.motion === M.mi && selected.joint === sg.pick && sg.joint >= 0;
-      const c = isSel ? COLOURS.selected : (st >= 0 ? COLOURS[st] : COLOURS.none);
+      const c = st >= 0 ? COLOURS[st] : COLOURS.none;
       if (segColour[sg.index] !== c) { segColour[sg.index] = c; bonesMesh.setColorAt(sg.index, c); bonesMesh.instanceColor.needsUpdate = true; }
     }
     bonesMesh.instanceMatrix.needsUpdate = true;

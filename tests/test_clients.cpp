@@ -38,6 +38,7 @@
 #include "vtmotion/asf_amc.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/retarget.hpp"
+#include "vtmotion/sample_motion.hpp"
 #include "vtmotion/kinematics.hpp"
 
 namespace fs = std::filesystem;
@@ -663,6 +664,36 @@ TEST(ClientsThreeJs, LoadsACrossRigRetarget) {
   for (const char* t : kRetargetTargets) {
     SCOPED_TRACE(t);
     check_threejs(write_retarget_case(t, tmp.path), tmp.path, std::string("retarget onto ") + t);
+  }
+}
+
+// A random motion sampled from the regions (vtmotion sample --motion) on the CMU skeleton and on Bandai
+// Namco's: three.js plays it with our positions.
+Written write_sampled_motion_case(const std::string& skeleton, const fs::path& dir) {
+  const MotionFile file = vtmotion::read_bvh(kShared / "data" / skeleton);
+  const vtmotion::RegionModel model = vtmotion::read_default_model();
+  const vtmotion::PostureSampler sampler(file, &model, {});
+  vtmotion::MotionSampleOptions mo;
+  mo.frames = 60;
+  vtmotion::MotionSampleReport report;
+  const vtmotion::Motion m = vtmotion::sample_motion(sampler, vtmotion::read_default_joint_speeds(), mo, 3, report);
+  Written w;
+  w.original.skeleton = sampler.skeleton();
+  w.original.motion = m;
+  const std::string text = vtmotion::write_bvh(sampler.skeleton(), m);
+  w.bvh = dir / ("sampled_" + fs::path(skeleton).stem().string() + ".bvh");
+  vtmotion::write_text_file_atomic(w.bvh, text);
+  finish_written(w, text, 60);
+  return w;
+}
+
+TEST(ClientsThreeJs, PlaysASampledMotion) {
+  REQUIRE_SHARED();
+  CLIENT_REQUIRE(threejs_missing());
+  TempDir tmp;
+  for (const char* t : {"cmu-mb/02_01.bvh", "bandai-namco/dataset-1_bow_proud_001.bvh"}) {
+    SCOPED_TRACE(t);
+    check_threejs(write_sampled_motion_case(t, tmp.path), tmp.path, std::string("sampled motion on ") + t);
   }
 }
 

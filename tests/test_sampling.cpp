@@ -302,3 +302,78 @@ TEST(PostureSampler, OtherRigsThroughCanonicalNames) {
 
 }  // namespace
 }  // namespace vtmotion
+
+#include "vtmotion/sample_motion.hpp"
+
+namespace vtmotion {
+namespace {
+
+// A random motion: the same for a seed; every frame inside every region and free of self-intersection; no
+// frame-to-frame joint speed above the shipped p99.9 (measured on the motion read back); no jump of the root.
+TEST(SampleMotion, SmoothInsideAndDeterministic) {
+  const MotionFile m = read_bvh(testing_data::data_file("cmu-mb/02_01.bvh"));
+  const RegionModel model = read_default_model();
+  const JointSpeeds speeds = read_default_joint_speeds();
+  ASSERT_EQ(speeds.joints.size(), 18u);
+  const PostureSampler s(m, &model, {});
+  MotionSampleOptions o;
+  o.frames = 150;
+  o.fps = 30;
+  MotionSampleReport r1, r2;
+  const Motion a = sample_motion(s, speeds, o, 9, r1);
+  const Motion b = sample_motion(s, speeds, o, 9, r2);
+  EXPECT_EQ(write_bvh(s.skeleton(), a), write_bvh(s.skeleton(), b));
+  ASSERT_EQ(a.frame_count, 150);
+  EXPECT_DOUBLE_EQ(a.frame_time, 1.0 / 30);
+  EXPECT_GE(r1.keys, 3);
+  EXPECT_EQ(r1.frames_failing, 0);
+  const MotionFile back = parse_bvh(write_bvh(s.skeleton(), a), "motion.bvh");
+  for (int f = 0; f < back.motion.frame_count; ++f) EXPECT_TRUE(s.judge(back.motion.frame(f).data()).ok()) << f;
+  std::string joint;
+  const double ratio = max_speed_ratio(s, speeds, back.motion, &joint);
+  EXPECT_GT(ratio, 0.0);
+  EXPECT_LE(ratio, 1.0) << joint;
+  // The hips move less than 0.1 H between frames (no jumps).
+  const int hips = *s.mapping().joint_of("Hips");
+  KinematicsWorkspace<double> ws;
+  Eigen::Vector3d prev;
+  for (int f = 0; f < back.motion.frame_count; ++f) {
+    forward_kinematics(back.skeleton, back.motion.frame(f).data(), ws);
+    if (f > 0) EXPECT_LT((ws.world_position[hips] - prev).norm(), 0.1 * s.body_height()) << f;
+    prev = ws.world_position[hips];
+  }
+}
+
+TEST(SampleMotion, SpeedsFileRoundTripAndErrors) {
+  JointSpeeds s;
+  s.frames = 10;
+  s.files = 1;
+  s.joints["Head"] = {1.5, 2.5, 3.5, 4.5, 7};
+  const JointSpeeds t = joint_speeds_from_json(joint_speeds_to_json(s), "s.json");
+  ASSERT_EQ(t.joints.size(), 1u);
+  EXPECT_EQ(t.joints.at("Head").p999, 4.5);
+  EXPECT_EQ(t.joints.at("Head").samples, 7u);
+  EXPECT_THROW(joint_speeds_from_json("{", "s.json"), ParseError);
+  EXPECT_THROW(joint_speeds_from_json(R"({"format":"vtmotion-speeds","version":2,"joints":{}})", "s.json"), ParseError);
+  EXPECT_THROW(joint_speeds_from_json(R"({"format":"vtmotion-speeds","version":1,"joints":{"Head":{"p50":-1,"p90":1,"p99":1,"p999":1}}})", "s.json"),
+               ParseError);
+}
+
+// Learned from the 02_01 walk alone: percentiles in order, and a walk's forearm (p50) is slower than its p99.9.
+TEST(SampleMotion, LearnsSpeedPercentilesInOrder) {
+  const RegionModel model = read_default_model();
+  const JointSpeeds s = learn_joint_speeds({{testing_data::data_file("cmu-mb/02_01.bvh"), {}}}, model);
+  EXPECT_EQ(s.files, 1u);
+  EXPECT_EQ(s.frames, 343u);  // the added T-pose frame 0 left out
+  ASSERT_TRUE(s.joints.count("LeftForeArm"));
+  for (const auto& [name, v] : s.joints) {
+    EXPECT_LE(v.p50, v.p90) << name;
+    EXPECT_LE(v.p90, v.p99) << name;
+    EXPECT_LE(v.p99, v.p999) << name;
+    EXPECT_EQ(v.samples, 342u) << name;
+  }
+  EXPECT_GT(s.joints.at("LeftForeArm").p999, 2 * s.joints.at("LeftForeArm").p50);
+}
+
+}  // namespace
+}  // namespace vtmotion

@@ -225,6 +225,15 @@ class PostureSampler {
 
   // Per joint of joints(): drawn angles (joints not drawn are left as they are).
   void draw_angles(SampleRandom& random, double* zeta_deg, double* omega_deg) const;
+  // The same near given angles: each drawn joint from its density times a Gaussian (sigma_deg) around
+  // (near_zeta[k], near_omega[k]) (random motions); kept joints keep their angles.
+  void draw_angles_near(SampleRandom& random, const double* near_zeta, const double* near_omega, double sigma_deg,
+                        double* zeta_deg, double* omega_deg) const;
+  // The lowest foot point (a joint at or below an ankle, or one of their End Sites): an id and its world
+  // position. false without feet.
+  bool support_point(const double* channels, int& id, Eigen::Vector3d& at) const;
+  // The world position of foot point `id` (as support_point numbers them).
+  Eigen::Vector3d foot_point(const double* channels, int id) const;
   // Places the drawn joints, in placing order, from the references in x. false: a frame collapsed.
   bool place_drawn(const double* zeta_deg, const double* omega_deg, std::vector<Eigen::Vector3d>& x) const;
   // Channels for drawn angles placed in x (x is updated to what the channels reach between rounds), feet on

@@ -13,6 +13,8 @@
 #include "cli/region_options.hpp"
 #include "vtmotion/filmstrip.hpp"
 #include "vtmotion/learn.hpp"
+#include "vtmotion/metrics.hpp"
+#include "vtmotion/sample_motion.hpp"
 #include "vtmotion/sampling.hpp"
 
 namespace vtmotion::cli {
@@ -21,7 +23,8 @@ namespace {
 struct SampleArgs {
   std::vector<std::string> skeleton;
   std::string model, method = "vt", output, summary, keep, pose, filmstrip, profile, speeds;
-  std::vector<std::string> train;
+  std::vector<std::string> train, speed_data;
+  std::string write_speeds;
   int count = 100;
   std::uint64_t seed = 1;
   int threads = 1;
@@ -69,6 +72,9 @@ int run_sample(const SampleArgs& a) {
   if (!a.summary.empty()) refuse_output_over_inputs(a.summary, inputs, "--summary");
   if (!a.filmstrip.empty()) refuse_output_over_inputs(a.filmstrip, inputs, "--filmstrip");
   if (!a.keep.empty() && a.pose.empty()) throw UsageError("--keep needs --pose FILE:FRAME");
+  if (a.motion && *method != SampleMethod::vt) throw UsageError("--motion needs --method vt");
+  if (!a.speeds.empty() && !a.speed_data.empty()) throw UsageError("give --speeds or --speed-data, not both");
+  if (!a.write_speeds.empty()) refuse_output_over_inputs(a.write_speeds, inputs, "--write-speeds");
   if (*method == SampleMethod::box && a.train.empty())
     throw UsageError("--method box needs --train FILES... (motions on the same rig: the channel ranges)");
 
@@ -110,7 +116,53 @@ int run_sample(const SampleArgs& a) {
   SampleCounts counts;
   Motion out;
   const int threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  {
+  nlohmann::json motion_summary;
+  if (a.motion) {
+    JointSpeeds speeds;
+    if (!a.speeds.empty()) speeds = read_joint_speeds(a.speeds);
+    else if (!a.speed_data.empty()) speeds = learn_joint_speeds(collect_motion_inputs(a.speed_data), *model);
+    else speeds = read_default_joint_speeds();
+    if (!a.write_speeds.empty()) write_output(a.write_speeds, joint_speeds_to_json(speeds) + "\n");
+    Progress bar("sample motion", a.frames);
+    MotionSampleOptions mo;
+    mo.frames = a.frames;
+    mo.fps = a.fps;
+    MotionSampleReport report;
+    out = sample_motion(sampler, speeds, mo, a.seed, report, [&](int done, int) { bar.update(done); });
+    bar.finish();
+    counts = report.counts;
+    motion_summary = {{"fps", a.fps},
+                      {"keys", report.keys},
+                      {"keys_redrawn", report.keys_redrawn},
+                      {"holds", report.holds},
+                      {"frames_failing_checks", report.frames_failing},
+                      {"max_speed_over_p999", report.max_speed_ratio},
+                      {"max_speed_joint", report.max_speed_joint}};
+    // Feet, measured on the written motion as `score` measures any motion (DOMAIN 6 contacts on itself).
+    MotionFile written;
+    written.skeleton = sampler.skeleton();
+    written.motion = out;
+    written.source = a.output;
+    if (out.frame_count >= 4) {
+      const MeasuredMotion mm = measure_motion(written);
+      const Contacts c = detect_contacts(mm);
+      std::vector<int> joints;
+      std::vector<std::vector<char>> flags;
+      for (const auto& fj : c.joints) {
+        joints.push_back(fj.joint_index);
+        flags.push_back(fj.contact);
+      }
+      const PlantFigures p = plant_figures(mm, joints, flags);
+      auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+      motion_summary["contact_share_left"] = c.foot_share[0];
+      motion_summary["contact_share_right"] = c.foot_share[1];
+      motion_summary["plant_runs"] = p.runs;
+      motion_summary["plant_drift_mean_L"] = num(p.drift_mean);
+      motion_summary["plant_drift_max_L"] = num(p.drift_max);
+      motion_summary["sliding_mean_H_per_s"] = num(p.sliding_mean);
+      motion_summary["sliding_p95_H_per_s"] = num(p.sliding_p95);
+    }
+  } else {
     Progress bar("sample", a.count);
     out = sampler.sample_postures(a.count, counts, threads, [&](int done, int) { bar.update(done); });
     bar.finish();
@@ -140,10 +192,11 @@ int run_sample(const SampleArgs& a) {
       dj.push_back({{"joint", sampler.joints()[k].name}, {"drawn", static_cast<bool>(sampler.drawn()[k])}});
   }
   if (*method == SampleMethod::box) j["box"] = box.source;
+  if (a.motion) j["motion"] = motion_summary;
   if (!a.summary.empty()) write_output(a.summary, json_text(j) + "\n");
   const long long redrawn = counts.attempts - counts.postures;
   std::cerr << fmt::format("{} {}: {} {} ({} attempts, {} redrawn, {} never passed) -> {}\n", a.method,
-                           sampler.mapping().profile, out.frame_count, "postures", counts.attempts,
+                           sampler.mapping().profile, out.frame_count, a.motion ? "frames" : "postures", counts.attempts,
                            redrawn, counts.exhausted, a.output);
   return 0;
 }
@@ -155,7 +208,8 @@ void setup(CLI::App& app, Runner& run) {
       "Euler angles in the skeleton's channel orders; postures with a joint outside its region, checked as `check` "
       "does, or intersecting themselves, capsules around the bones, are redrawn), or by a baseline: uniform random "
       "Euler angles, or per-channel Euler boxes from training data (--method box --train FILES). The same seed gives "
-      "the same file on any machine. Exit codes: 0 done, "
+      "the same file on any machine. With --motion, a smooth random motion through the regions (joint speeds bounded by "
+      "learned percentiles, feet planted while they carry the body). Exit codes: 0 done, "
       "1 a bad input file or another error, 2 bad usage.");
   auto a = std::make_shared<SampleArgs>();
   app.add_option("--skeleton", a->skeleton, "the skeleton: FILE.bvh or SKELETON.asf MOTION.amc (any mapped humanoid rig)")
@@ -178,6 +232,12 @@ void setup(CLI::App& app, Runner& run) {
   app.add_flag("--no-reject", a->no_reject, "vt: keep every draw (no region check, no self-intersection test)");
   app.add_flag("--reject", a->reject, "uniform, box: redraw postures outside a region or intersecting themselves, as vt does");
   app.add_option("--profile", a->profile, "rig profile name or profile JSON file (default: the best built-in)");
+  app.add_flag("--motion", a->motion, "a smooth random motion instead of postures");
+  app.add_option("--frames", a->frames, "frames of the motion")->default_val(300)->check(CLI::Range(1, 10000000));
+  app.add_option("--fps", a->fps, "frame rate of the motion")->default_val(30.0)->check(number_in(1.0, 1000.0));
+  app.add_option("--speeds", a->speeds, "joint speed percentiles, JSON (default: constraints/default-speeds.json)");
+  app.add_option("--speed-data", a->speed_data, "learn the joint speeds from these motions instead (files, folders, @lists)");
+  app.add_option("--write-speeds", a->write_speeds, "write the joint speeds used (JSON) to this file");
   run = [=] { return run_sample(*a); };
 }
 Register reg("sample", setup);

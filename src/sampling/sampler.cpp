@@ -292,6 +292,50 @@ void PostureSampler::draw_angles(SampleRandom& random, double* zeta_deg, double*
   }
 }
 
+void PostureSampler::draw_angles_near(SampleRandom& random, const double* nz, const double* nw, double sigma,
+                                      double* zeta_deg, double* omega_deg) const {
+  for (int k : order_) {
+    if (kept_[k]) {
+      zeta_deg[k] = kept_zeta_[k];
+      omega_deg[k] = kept_omega_[k];
+    } else {
+      density_[k].draw_near(random, nz[k], nw[k], sigma, zeta_deg[k], omega_deg[k]);
+    }
+  }
+}
+
+bool PostureSampler::support_point(const double* channels, int& id, Vec3& at) const {
+  if (foot_points_.empty()) return false;
+  thread_local KinematicsWorkspace<double> ws;
+  forward_kinematics(skeleton_, channels, ws);
+  double lo = std::numeric_limits<double>::infinity();
+  int code = 0;
+  for (int j : foot_points_) {
+    auto consider = [&](const Vec3& p, int c) {
+      if (p.dot(up_) < lo) {
+        lo = p.dot(up_);
+        id = c;
+        at = p;
+      }
+    };
+    consider(ws.world_position[j], code++);
+    for (const auto& e : skeleton_.joint(j).end_sites) consider(ws.world_position[j] + ws.world_from_joint_rotation[j] * e, code++);
+  }
+  return std::isfinite(lo);
+}
+
+Vec3 PostureSampler::foot_point(const double* channels, int id) const {
+  thread_local KinematicsWorkspace<double> ws;
+  forward_kinematics(skeleton_, channels, ws);
+  int code = 0;
+  for (int j : foot_points_) {
+    if (code++ == id) return ws.world_position[j];
+    for (const auto& e : skeleton_.joint(j).end_sites)
+      if (code++ == id) return ws.world_position[j] + ws.world_from_joint_rotation[j] * e;
+  }
+  return Vec3::Zero();
+}
+
 void PostureSampler::turn_heading(double angle_rad, std::vector<Vec3>& x) const {
   const Mat3 turn = Eigen::AngleAxisd(angle_rad, up_).toRotationMatrix();
   const auto hips = mapping_.joint_of("Hips");

@@ -249,6 +249,13 @@ TEST_F(BenchReal, ShardsMergeIntoTheRowsOfOneRun) {
   EXPECT_TRUE(fs::exists(dir_ / "merged" / "plots" / "drift_mean_L.svg"));
   EXPECT_TRUE(fs::exists(dir_ / "merged" / "filmstrips" / "child.svg"));  // the merged report finds the shards' files
   EXPECT_TRUE(fs::exists(dir_ / "all" / "plots" / "trace_foot_height.svg"));
+  if (const char* three = std::getenv("VTMOTION_THREE_DIR"); three && *three) {
+    // One viewer page per body: source, copy and vt side by side.
+    const std::string page = read_text_file(dir_ / "all" / "pages" / "child.html");
+    EXPECT_NE(page.find("copy on child"), std::string::npos);
+    EXPECT_NE(page.find("vt on child"), std::string::npos);
+    EXPECT_NE(page.find("source: walk 02_01"), std::string::npos);
+  }
   // Bad usage: exit 2, nothing written.
   const auto bad = run("bench --methods copy,magic -o " + test::sh_quote((dir_ / "bad").string()));
   EXPECT_EQ(bad.status, 2);

@@ -134,7 +134,10 @@ struct BenchFigureOptions {
   std::string trace_body = "long legs";      // falls back to the first body with a walk
   std::string heatmap_body = "short arms, hands absolute";  // falls back to the trace body
   std::string heatmap_joint = "RightForeArm";
-  const RegionModel* model = nullptr;        // for the heat map (nullptr: no heat map)
+  const RegionModel* model = nullptr;        // for the heat map and the pages' colours (nullptr: none)
+  // The three.js package for the viewer pages (view_page.hpp): per body, the walk with source, copy and
+  // vt side by side in pages/BODY.html. Empty: no pages.
+  std::filesystem::path three_dir;
 };
 void bench_figures(const BenchOptions& options, const std::vector<BenchRow>& rows, const BenchFigureOptions& figures,
                    BenchReport& report);

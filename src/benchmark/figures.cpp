@@ -11,6 +11,7 @@
 #include "vtmotion/filmstrip.hpp"
 #include "vtmotion/heatmap.hpp"
 #include "vtmotion/metrics.hpp"
+#include "vtmotion/view_page.hpp"
 
 namespace vtmotion {
 
@@ -176,6 +177,31 @@ void filmstrips(const BenchOptions& o, const std::vector<BenchRow>& rows, const 
     rep.markdown += fmt::format("\n## Filmstrips: {} with source, `copy` and `vt` in rows\n\n{}", motion.name, md);
 }
 
+// One viewer page per body: the walk's source, copy and vt side by side, playing in sync.
+void pages(const BenchOptions& o, const std::vector<BenchRow>& rows, const BenchFigureOptions& fo, const BenchMotion& motion,
+           BenchReport& rep) {
+  std::string md;
+  ViewPageOptions vo;
+  vo.three_dir = fo.three_dir;
+  vo.model = fo.model;
+  for (const auto& body : o.bodies) {
+    std::vector<ViewMotion> vm;
+    for (const char* method : {"copy", "vt"}) {
+      const BenchRow* r = find_row(rows, body.name, motion.name, method);
+      if (!r) continue;
+      vm.push_back({std::string(method) + " on " + body.name, read_bvh(o.out_dir / r->output), nullptr, std::nullopt});
+    }
+    if (vm.empty()) continue;
+    vm.insert(vm.begin(), ViewMotion{"source: " + motion.name, read_bvh(motion.file), nullptr, std::nullopt});
+    vo.title = motion.name + " on " + body.name;
+    const std::string file = "pages/" + bench_file_stem(body.name) + ".html";
+    rep.files.emplace_back(file, build_view_page(vm, vo).html);
+    md += fmt::format("- [{}]({})\n", body.name, file);
+  }
+  if (!md.empty())
+    rep.markdown += fmt::format("\n## Viewer pages: {} with source, `copy` and `vt` playing side by side\n\n{}", motion.name, md);
+}
+
 }  // namespace
 
 void bench_figures(const BenchOptions& o, const std::vector<BenchRow>& rows, const BenchFigureOptions& fo, BenchReport& rep) {
@@ -197,6 +223,7 @@ void bench_figures(const BenchOptions& o, const std::vector<BenchRow>& rows, con
     heatmap(o, rows, h, *walk, rep);
   }
   filmstrips(o, rows, *walk, rep);
+  if (!fo.three_dir.empty()) pages(o, rows, fo, *walk, rep);
 }
 
 }  // namespace vtmotion

@@ -11,6 +11,7 @@
 
 #include "cli/arguments.hpp"
 #include "cli/common.hpp"
+#include "cli/view_options.hpp"
 #include "vtmotion/benchmark.hpp"
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/learn.hpp"
@@ -22,7 +23,7 @@ namespace fs = std::filesystem;
 
 struct BenchArgs {
   std::vector<std::string> motions, bodies, merge;
-  std::string methods = "copy,ik,vt", output, data, shard, solver_model, judge_model;
+  std::string methods = "copy,ik,vt", output, data, shard, solver_model, judge_model, three;
   bool quick = false, no_commercial = false, no_split = false;
   int jobs = 0;
   std::string command_line;
@@ -121,11 +122,17 @@ std::string join(const std::vector<std::string>& v) {
 }
 
 void write_report(const fs::path& out, const std::vector<BenchRow>& rows, const BenchReportInfo& info, const BenchOptions* o,
-                  const RegionModel* heat_model) {
+                  const RegionModel* heat_model, const std::string& three) {
   BenchReport rep = bench_report(rows, info);
   if (o) {
     BenchFigureOptions fo;
     fo.model = heat_model;
+    try {
+      fo.three_dir = resolve_three_dir(three);
+    } catch (const std::exception& e) {
+      if (!three.empty()) throw;
+      rep.markdown += std::string("\nNo viewer pages: ") + e.what() + "\n";
+    }
     try {
       bench_figures(*o, rows, fo, rep);
     } catch (const std::exception& e) {
@@ -183,7 +190,7 @@ int run_merge(const BenchArgs& a) {
   } catch (const std::exception&) {
     // Without the suite's files the merged report has the tables and plots only.
   }
-  write_report(out, rows, info, o ? &*o : nullptr, heat ? &*heat : nullptr);
+  write_report(out, rows, info, o ? &*o : nullptr, heat ? &*heat : nullptr, a.three);
   print_summary(rows, out, 0);
   return 0;
 }
@@ -258,7 +265,7 @@ int run_bench(const BenchArgs& a) {
                                    o.max_frames > 0 ? fmt::format(", the first {} frames of each motion", o.max_frames) : "",
                                    o.shard_count > 1 ? fmt::format(", shard {}/{}", o.shard_index, o.shard_count) : "",
                                    o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency())));
-  write_report(out, rows, info, &o, &shipped);
+  write_report(out, rows, info, &o, &shipped, a.three);
   print_summary(rows, out, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   int failed = 0;
   for (const auto& r : rows) failed += r.ok ? 0 : 1;
@@ -287,6 +294,8 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--shard", a->shard, "run only shard K of N: cases i (0-based, fixed order) with i % N == K-1");
   app.add_option("--merge", a->merge, "join shard folders (their results.csv) into one report in -o DIR");
   app.add_option("--jobs", a->jobs, "parallel cases (default: all cores)");
+  app.add_option("--three", a->three,
+                 "three.js package folder for the viewer pages (default: $VTMOTION_THREE_DIR, build/threejs; none found: no pages)");
   run = [a] {
     // The command as a user would retype it (for the report).
     std::string& c = a->command_line;

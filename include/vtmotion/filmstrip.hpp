@@ -39,6 +39,9 @@ struct FilmstripOptions {
                                               // (less for figures wider than 1.5 times this)
   std::string title;                          // drawn at the top (for example the file name)
   int max_frames = 200;                       // more frames than this is an Error
+  // Per column, two lines drawn above it instead of "frame N" and its time (empty = those); a line
+  // starting with '!' is drawn in red (the '!' is not shown).
+  std::vector<std::array<std::string, 2>> column_labels;
 };
 
 // What was drawn, for tests and for the CLI's JSON.

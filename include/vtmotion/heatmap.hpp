@@ -18,6 +18,13 @@ struct HeatmapTrajectory {
   std::vector<std::array<double, 2>> points;      // (zeta, omega) in degrees, NaN breaks the line
 };
 
+// One numbered point: a red dot, filled (for example inside the region) or an open ring (outside).
+struct HeatmapMarker {
+  double zeta_deg = 0, omega_deg = 0;  // a NaN in either: not drawn
+  std::string label;                   // drawn beside the dot ("1", "2", ...)
+  bool filled = true;
+};
+
 struct HeatmapInput {
   std::string joint;
   std::array<std::string, 3> refs;  // r1, r2, r3 (empty strings are left out of the title)
@@ -37,6 +44,11 @@ struct HeatmapInput {
   std::string trajectory_label;  // for example the motion's file name
   // More trajectories, drawn after `trajectory` in their own colours, each with a key line under the plot.
   std::vector<HeatmapTrajectory> more_trajectories;
+  // Numbered points drawn over everything (the paper's Fig. 5 red dots), joined in order by straight
+  // lines as given (omega in [0, 360] is not wrapped: a sweep's line does not), with `markers_label` as
+  // their key under the plot.
+  std::vector<HeatmapMarker> markers;
+  std::string markers_label;
 };
 
 struct HeatmapOptions {
@@ -54,6 +66,7 @@ struct Heatmap {
   int outline_segments = 0;  // merged straight pieces of the outline (of the core when there is a band)
   bool tolerance_band = false;  // a tolerance band was drawn
   int trajectory_pieces = 0;
+  int markers_drawn = 0;  // markers with finite coordinates
 };
 
 // The colour scale: level -1 (white) for 0, else floor(levels * log(1 + c) / log(1 + max)) clamped to

@@ -209,6 +209,18 @@ Filmstrip draw_filmstrip(const Skeleton& sk, const Motion& motion, const Filmstr
   for (int c = 0; c < columns; ++c) {
     const int f = out.frames[c];
     const double t = f * motion.frame_time;
+    if (static_cast<size_t>(c) < options.column_labels.size()) {
+      for (int line = 0; line < 2; ++line) {
+        std::string_view text = options.column_labels[c][line];
+        const bool red = !text.empty() && text.front() == '!';
+        if (red) text.remove_prefix(1);
+        std::string attrs = " text-anchor=\"middle\"";
+        if (line == 1) attrs += " class=\"small\"";
+        if (red) attrs += " style=\"fill:#d62728;font-weight:bold\"";
+        w.text(out.cell_center_x[c], title_h + 14 + 14 * line, text, attrs);
+      }
+      continue;
+    }
     w.text(out.cell_center_x[c], title_h + 14, "frame " + std::to_string(f), " text-anchor=\"middle\"");
     w.text(out.cell_center_x[c], title_h + 28, svg::number(t, 3) + " s", " text-anchor=\"middle\" class=\"small\"");
   }

@@ -173,7 +173,41 @@ Heatmap draw_heatmap(const HeatmapInput& in, const HeatmapOptions& opt) {
   const Frame fr{58.0, 52.0, opt.px_per_zeta_deg, opt.px_per_omega_deg};
   const double bar_x = fr.x0 + plot_w + 18.0, bar_w = 14.0;
   const double width = std::ceil(bar_x + bar_w + 58.0);
-  const double height = std::ceil(fr.y0 + plot_h + 78.0 + 14.0 * static_cast<double>(in.more_trajectories.size()));
+  // Captions under the plot: the pieces joined by " · ", wrapped onto more lines when they would run past
+  // the picture's right edge (about 6.4 px per character at 12 px).
+  std::vector<std::string> caption;
+  {
+    std::vector<std::string> pieces;
+    if (in.share_of_square || in.share_of_sphere) {
+      std::string cap = "feasible";
+      if (in.mass) cap += " (" + svg::number(100.0 * *in.mass, 2) + "% of mass)";
+      cap += ":";
+      if (in.share_of_square) cap += " " + percent(*in.share_of_square) + " of square";
+      if (in.share_of_square && in.share_of_sphere) cap += ",";
+      if (in.share_of_sphere) cap += " " + percent(*in.share_of_sphere) + " of sphere";
+      pieces.push_back(cap);
+    }
+    if (!in.tolerance_label.empty()) pieces.push_back(in.tolerance_label);
+    pieces.push_back("n = " + std::to_string(hm.total));
+    auto chars = [](const std::string& t) {
+      std::size_t n = 0;
+      for (unsigned char c : t) n += (c & 0xC0) != 0x80;
+      return n;
+    };
+    const std::size_t max_chars = static_cast<std::size_t>((width - fr.x0) / 6.4);
+    for (const auto& piece : pieces) {
+      if (!caption.empty() && chars(caption.back()) + 3 + chars(piece) <= max_chars) caption.back() += " \u00b7 " + piece;
+      else caption.push_back(piece);
+    }
+  }
+  const double extra = 14.0 * static_cast<double>(caption.size() - 1);
+  // Key lines under the caption: one per trajectory drawn, and one for the markers.
+  std::size_t key_lines = in.trajectory.empty() ? 0 : 1;
+  for (const auto& t : in.more_trajectories) key_lines += t.points.empty() ? 0 : 1;
+  const std::size_t trajectory_keys = key_lines;
+  key_lines += in.markers.empty() ? 0 : 1;
+  const double height =
+      std::ceil(fr.y0 + plot_h + 78.0 + extra + 14.0 * static_cast<double>(key_lines > 1 ? key_lines - 1 : 0));
   const double bottom = fr.y0 + plot_h;
 
   svg::Writer w(width, height, " font-family=\"sans-serif\" font-size=\"12\"");
@@ -353,6 +387,37 @@ Heatmap draw_heatmap(const HeatmapInput& in, const HeatmapOptions& opt) {
     }
   }
 
+  // Numbered markers (Fig. 5's red dots), joined in order.
+  if (!in.markers.empty()) {
+    std::string d;
+    bool pen_down = false;
+    for (const auto& m : in.markers) {
+      if (!finite2({m.zeta_deg, m.omega_deg})) {
+        pen_down = false;
+        continue;
+      }
+      d += pen_down ? 'L' : 'M';
+      svg::append_number(d, fr.xf(std::clamp(m.zeta_deg, 0.0, 180.0)), 1);
+      d += ' ';
+      svg::append_number(d, fr.yf(std::clamp(m.omega_deg, 0.0, 360.0)), 1);
+      pen_down = true;
+    }
+    if (!d.empty())
+      w.path(d, " class=\"marker-line\" fill=\"none\" stroke=\"#e3001b\" stroke-width=\"1.4\" stroke-opacity=\"0.8\"");
+    for (const auto& m : in.markers) {
+      if (!finite2({m.zeta_deg, m.omega_deg})) continue;
+      const double x = fr.xf(std::clamp(m.zeta_deg, 0.0, 180.0)), y = fr.yf(std::clamp(m.omega_deg, 0.0, 360.0));
+      w.circle(x, y, 4.0,
+               m.filled ? " class=\"marker inside\" fill=\"#e3001b\" stroke=\"#fff\" stroke-width=\"1.2\""
+                        : " class=\"marker outside\" fill=\"#fff\" stroke=\"#e3001b\" stroke-width=\"2\"");
+      if (!m.label.empty())
+        w.text(x + 6, y - 5, m.label,
+               " class=\"marker-label\" font-size=\"12\" font-weight=\"bold\" fill=\"#000\" stroke=\"#fff\" "
+               "stroke-width=\"3\" paint-order=\"stroke\"");
+      ++hm.markers_drawn;
+    }
+  }
+
   // Colour bar with count labels (log scale).
   {
     const double top = fr.y0, bar_h = plot_h;
@@ -391,21 +456,9 @@ Heatmap draw_heatmap(const HeatmapInput& in, const HeatmapOptions& opt) {
   }
 
   // Captions under the plot.
-  std::string cap;
-  if (in.share_of_square || in.share_of_sphere) {
-    cap = "feasible";
-    if (in.mass) cap += " (" + svg::number(100.0 * *in.mass, 2) + "% of mass)";
-    cap += ":";
-    if (in.share_of_square) cap += " " + percent(*in.share_of_square) + " of square";
-    if (in.share_of_square && in.share_of_sphere) cap += ",";
-    if (in.share_of_sphere) cap += " " + percent(*in.share_of_sphere) + " of sphere";
-    cap += " \u00b7 ";
-  }
-  if (!in.tolerance_label.empty()) cap += in.tolerance_label + " \u00b7 ";
-  cap += "n = " + std::to_string(hm.total);
-  w.text(fr.x0, bottom + 54, cap, " fill=\"#222\"");
+  for (std::size_t i = 0; i < caption.size(); ++i) w.text(fr.x0, bottom + 54 + 14.0 * i, caption[i], " fill=\"#222\"");
   for (std::size_t k = 0; k < overlays.size(); ++k) {
-    const double y = bottom + 67 + 14.0 * static_cast<double>(k);
+    const double y = bottom + 67 + extra + 14.0 * static_cast<double>(k);
     std::string key;
     point(key, 'M', fr.x0, y);
     key += "h18";
@@ -414,6 +467,14 @@ Heatmap draw_heatmap(const HeatmapInput& in, const HeatmapOptions& opt) {
            (overlays[k].label.empty() ? std::string("trajectory") : overlays[k].label) + " (" +
                std::to_string(overlays[k].points.size()) + " frames" +
                (k == 0 ? std::string("; filled dot = first, open = last)") : std::string(")")),
+           " fill=\"#222\" font-size=\"11\"");
+  }
+  if (!in.markers.empty()) {
+    const double ky = bottom + 67.0 + extra + 14.0 * static_cast<double>(trajectory_keys);
+    w.circle(fr.x0 + 5, ky, 4.0, " fill=\"#e3001b\" stroke=\"#fff\" stroke-width=\"1.2\"");
+    w.circle(fr.x0 + 17, ky, 4.0, " fill=\"#fff\" stroke=\"#e3001b\" stroke-width=\"2\"");
+    w.text(fr.x0 + 26, ky + 4,
+           (in.markers_label.empty() ? std::string("points") : in.markers_label) + " (filled = inside, open = outside)",
            " fill=\"#222\" font-size=\"11\"");
   }
   hm.svg = w.finish();

@@ -158,6 +158,12 @@ TEST(Sweep, ReadmeFigureMeasuredLabelledAndOtherJointsKept) {
                                             SweepLabel::outside, SweepLabel::inside, SweepLabel::inside};
   for (int s = 0; s < 6; ++s) EXPECT_EQ(r.steps[s].label, expected[s]) << "step " << s + 1;
   EXPECT_GT(r.steps[2].distance_outside_deg, 0.0);
+  // Steps 2 and 5, "very close to one border" in the paper, lie in the tolerance band around the region's
+  // core (inside the widened region only); 1 and 6 in the core. Negative signed distance = inside.
+  for (int s : {0, 5}) EXPECT_TRUE(r.steps[s].in_core) << "step " << s + 1;
+  for (int s : {1, 4}) EXPECT_FALSE(r.steps[s].in_core) << "step " << s + 1;
+  for (int s : {0, 1, 4, 5}) EXPECT_LT(r.steps[s].signed_distance_deg, 0.0) << "step " << s + 1;
+  for (int s : {2, 3}) EXPECT_DOUBLE_EQ(r.steps[s].signed_distance_deg, r.steps[s].distance_outside_deg);
   // ... and exactly check's decision on the written file (frames 2 and 3 outside).
   EXPECT_EQ(check_outside_frames(r.bvh, "RightForeArm"), (std::set<int>{2, 3}));
 

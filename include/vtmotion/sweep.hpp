@@ -61,6 +61,10 @@ struct SweepStep {
   double raw_zeta = 0, raw_omega = 0;              // the same, Table I's frame without calibration
   SweepLabel label = SweepLabel::no_region;        // check's decision on the written file
   double distance_outside_deg = 0;                 // as check reports it (0 inside)
+  // FeasibleRegion::signed_distance_deg: negative inside (how far from the nearest outside cell), the
+  // distance outside otherwise; NaN without a region.
+  double signed_distance_deg = 0;
+  bool in_core = false;  // inside the region's core, not only in its tolerance band
   double error_deg = 0;  // great-circle angle between requested and measured directions (NaN: undefined)
   std::vector<std::string> other_joints_outside;   // other model joints outside in this posture
   std::array<double, 3> turned_euler_deg{};        // the turned joint's new channel values (listed order)

@@ -137,6 +137,8 @@ int run_sweep(const SweepArgs& a) {
                      {"error_deg", number_or_null(st.error_deg)},
                      {"label", to_string(st.label)},
                      {"distance_outside_deg", number_or_null(st.distance_outside_deg)},
+                     {"signed_distance_deg", number_or_null(st.signed_distance_deg)},
+                     {"in_core", st.in_core},
                      {"other_joints_outside", st.other_joints_outside},
                      {"turned_joint_channels", st.turned_euler_deg},
                      {"file", fmt::format("step-{:02d}.bvh", s + 1)}});
@@ -166,16 +168,21 @@ int run_sweep(const SweepArgs& a) {
   std::cout << "check's calibration of the written file: " << r.calibration << "\n";
   std::cout << fmt::format("posture {} frame {}: zeta {}, omega {}, {}\n\n", pose.source, r.frame, fixed(r.pose_zeta, 3),
                            fixed(r.pose_omega, 3), to_string(r.pose_label));
-  std::cout << fmt::format("{:>4}  {:^19}  {:^19}  {:>9}  {:<9}  {}\n", "", "requested", "measured on the BVH", "error", "", "");
-  std::cout << fmt::format("{:>4}  {:>9} {:>9}  {:>9} {:>9}  {:>9}  {:<9}  {}\n", "step", "zeta", "omega", "zeta", "omega",
-                           "(deg)", "region", "other joints outside");
+  std::cout << fmt::format("{:>4}  {:^19}  {:^19}  {:>9}  {:<18}  {}\n", "", "requested", "measured on the BVH", "error",
+                           "region (border", "");
+  std::cout << fmt::format("{:>4}  {:>9} {:>9}  {:>9} {:>9}  {:>9}  {:<18}  {}\n", "step", "zeta", "omega", "zeta", "omega",
+                           "(deg)", "distance, deg)", "other joints outside");
   for (std::size_t s = 0; s < r.steps.size(); ++s) {
     const SweepStep& st = r.steps[s];
     std::string others;
     for (const auto& o : st.other_joints_outside) others += (others.empty() ? "" : ", ") + o;
-    std::cout << fmt::format("{:>4}  {:>9} {:>9}  {:>9} {:>9}  {:>9.2e}  {:<9}  {}\n", s + 1, fixed(st.requested_zeta, 3),
+    std::string region = to_string(st.label);
+    if (std::isfinite(st.signed_distance_deg))
+      region += fmt::format(" ({:.1f}{})", std::abs(st.signed_distance_deg),
+                            st.label == SweepLabel::inside && !st.in_core ? ", band" : "");
+    std::cout << fmt::format("{:>4}  {:>9} {:>9}  {:>9} {:>9}  {:>9.2e}  {:<18}  {}\n", s + 1, fixed(st.requested_zeta, 3),
                              fixed(st.requested_omega, 3), fixed(st.measured_zeta, 3), fixed(st.measured_omega, 3),
-                             st.error_deg, to_string(st.label), others.empty() ? "-" : others);
+                             st.error_deg, region, others.empty() ? "-" : others);
   }
   if (!r.calibration_agrees)
     std::cout << "\nwarning: the written file's calibration still changed after " << r.placement_passes << " placements\n";
@@ -197,15 +204,15 @@ void setup(CLI::App& app, Runner& run) {
       "input's frame 0, from which check calibrates such files), "
       "step-NN.bvh (one posture each), pose.bvh (the input posture), filmstrip.svg (the postures, front and side, the "
       "limb that turns in red: the paper's Fig. 4), heatmap.svg (the joint's heat map with the points numbered, filled "
-      "inside the region and open outside: Fig. 5) and summary.json; a table goes to standard output.\n"
+      "inside the region and open outside: Fig. 5) and summary.json; a table goes to standard output. "
       "What turns: (zeta, omega) of joint v fix the direction from its first reference joint r1 to v, so v's parent "
       "turns (for RightForeArm, the elbow, the shoulder joint RightArm turns and the whole arm swings, bent as it was) "
-      "by the smallest rotation that puts v in the new direction.\n"
+      "by the smallest rotation that puts v in the new direction. "
       "The numbers are in the convention check and plot use for this rig: with the shipped model (calibrated, "
       "rest-pose-1) Table I's frames turned onto the CMU rig's by one constant rotation per rig and joint (none on CMU "
       "subject 02, so there they are the paper's raw angles); with a model learned with learn --raw, raw angles. "
       "Each point's 'measured' angles are recomputed from the written BVH, and its inside/outside label is check's "
-      "decision on that file (same model, --mass and --smoothing).\n"
+      "decision on that file (same model, --mass and --smoothing). "
       "Exit codes: 0 done, 1 a bad input file or a joint that cannot be swept on this rig, 2 bad usage (unknown joint, "
       "values out of range, frame out of range).");
   auto a = std::make_shared<SweepArgs>();

@@ -392,7 +392,11 @@ SweepResult sweep_joint(const MotionFile& pose, const RegionModel& model, const 
     const bool pole = std::isnan(st.measured_omega) && (st.measured_zeta < 1e-6 || st.measured_zeta > 180.0 - 1e-6);
     st.error_deg = angular_distance_deg(st.requested_zeta, st.requested_omega, st.measured_zeta,
                                         pole ? st.requested_omega : st.measured_omega);
+    st.signed_distance_deg = kNaN;
     if (own && out.has_region) {
+      st.signed_distance_deg = region->signed_distance_deg(st.measured_zeta, st.measured_omega);
+      const int zb = model.zeta_bin(st.measured_zeta), wb = model.omega_bin(st.measured_omega);
+      st.in_core = zb >= 0 && wb >= 0 && region->core_inside()[static_cast<std::size_t>(zb) * model.omega_bins() + wb] != 0;
       st.label = SweepLabel::inside;
       if (std::isnan(region->distance_outside_deg(st.measured_zeta, st.measured_omega))) st.label = SweepLabel::undefined;
       for (const auto& w : own->worst)

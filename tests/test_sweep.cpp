@@ -164,8 +164,20 @@ TEST(Sweep, ReadmeFigureMeasuredLabelledAndOtherJointsKept) {
   for (int s : {1, 4}) EXPECT_FALSE(r.steps[s].in_core) << "step " << s + 1;
   for (int s : {0, 1, 4, 5}) EXPECT_LT(r.steps[s].signed_distance_deg, 0.0) << "step " << s + 1;
   for (int s : {2, 3}) EXPECT_DOUBLE_EQ(r.steps[s].signed_distance_deg, r.steps[s].distance_outside_deg);
-  // ... and exactly check's decision on the written file (frames 2 and 3 outside).
+  // ... and exactly check's decision on the written file (frames 2 and 3 outside), on check's own angles.
   EXPECT_EQ(check_outside_frames(r.bvh, "RightForeArm"), (std::set<int>{2, 3}));
+  {
+    CheckOptions o;
+    o.keep_trajectories = true;
+    const CheckResult c = check_motion(parse_bvh(r.bvh, "written.bvh"), shipped(), o);
+    const auto jc = std::find_if(c.joints.begin(), c.joints.end(), [](const JointCheck& j) { return j.joint == "RightForeArm"; });
+    ASSERT_NE(jc, c.joints.end());
+    ASSERT_EQ(jc->trajectory.size(), 6u);
+    for (int s = 0; s < 6; ++s) {
+      EXPECT_NEAR(jc->trajectory[s][0], r.steps[s].measured_zeta, 1e-12);
+      EXPECT_NEAR(jc->trajectory[s][1], r.steps[s].measured_omega, 1e-12);
+    }
+  }
 
   // Every channel but RightArm's three rotations is the input frame's, in every step.
   const MotionFile w = parse_bvh(r.bvh, "written.bvh");

@@ -83,6 +83,7 @@ struct BenchOptions {
   int shard_index = 1, shard_count = 1;     // this run does the cases i with i % count == index - 1
   int threads = 0;                          // 0 = all cores
   int max_frames = 0;                       // > 0: only the first max_frames source frames of each motion
+  RetargetWeights weights;                  // the solver's term weights (retarget.hpp)
   // The solver's model (vt's penalty) and the judges of the outside share.
   const RegionModel* solver_model = nullptr;
   const RegionPenaltyModel* solver_fields = nullptr;  // built from solver_model

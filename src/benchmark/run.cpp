@@ -70,6 +70,7 @@ BenchRow run_case(const BenchOptions& o, const BenchCase& c, const Judges& judge
       MotionFile target;
       RetargetOptions ro;
       ro.method = *method;
+      ro.weights = o.weights;
       ro.model = o.solver_model;
       ro.fields = o.solver_fields;
       if (o.max_frames > 0) ro.frames = FrameRange{0, std::min(o.max_frames, source.motion.frame_count), 1};

@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 
 struct BenchArgs {
   std::vector<std::string> motions, bodies, merge;
-  std::string methods = "copy,ik,vt", output, data, shard, solver_model, judge_model, three;
+  std::string methods = "copy,ik,vt", output, data, shard, solver_model, judge_model, three, weights;
   bool quick = false, no_commercial = false, no_split = false;
   int jobs = 0;
   std::string command_line;
@@ -216,6 +216,7 @@ int run_bench(const BenchArgs& a) {
     }
   }
   if (a.quick) o.max_frames = 240;
+  if (!a.weights.empty()) parse_weights(a.weights, o.weights);
   o.out_dir = out;
   o.threads = a.jobs;
   fs::create_directories(out);
@@ -294,6 +295,7 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--shard", a->shard, "run only shard K of N: cases i (0-based, fixed order) with i % N == K-1");
   app.add_option("--merge", a->merge, "join shard folders (their results.csv) into one report in -o DIR");
   app.add_option("--jobs", a->jobs, "parallel cases (default: all cores)");
+  app.add_option("--weights", a->weights, "the solver's term weights, as retarget --weights (e.g. feasibility=30)");
   app.add_option("--three", a->three,
                  "three.js package folder for the viewer pages (default: $VTMOTION_THREE_DIR, build/threejs; none found: no pages)");
   run = [a] {
@@ -304,6 +306,7 @@ void setup(CLI::App& app, Runner& run) {
     for (const auto& b : a->bodies) c += " --bodies \"" + b + "\"";
     if (a->methods != "copy,ik,vt") c += " --methods " + a->methods;
     if (a->quick) c += " --quick";
+    if (!a->weights.empty()) c += " --weights " + a->weights;
     if (a->no_commercial) c += " --no-commercial";
     if (a->no_split) c += " --no-split";
     if (!a->shard.empty()) c += " --shard " + a->shard;

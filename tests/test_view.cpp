@@ -394,6 +394,6 @@ TEST_F(ViewTest, BrowserOneMinuteClipPageSizeAndFrameTimer) {
     EXPECT_TRUE(r["console_errors"].empty()) << r["console_errors"].dump();
     EXPECT_EQ(r["motions"][0]["frames"], 7200);
     std::cout << "[ view ] " << p.filename().string() << " (" << r["motions"].size() << " figures): load " << r["load_ms"]
-              << " ms to ready, stats " << r["stats"].dump() << "\n";
+              << " ms to ready, start-up " << r["timings"].dump() << ", frame timer " << r["stats"].dump() << "\n";
   }
 }

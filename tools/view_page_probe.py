@@ -178,6 +178,7 @@ def main():
                 result["three_revision"] = ev("vtmotionView.threeRevision")
                 b.pump(0.5)  # a few frames played
                 result["stats_start"] = ev("vtmotionView.stats()")
+                result["timings"] = ev("vtmotionView.timings")
                 n = len(result["motions"])
                 states = [x for x in a.states.split(",") if x]
                 result["frames"], result["states"], result["angles"], result["contacts"], result["colours"] = {}, {}, {}, {}, {}

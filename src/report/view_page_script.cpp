@@ -101,11 +101,13 @@ async function inflated(id) {
 }
 async function main() {
   const [coreText, moduleText, orbitText] = await Promise.all([inflated('three-core'), inflated('three-module'), inflated('three-orbit')]);
+  const tInflated = performance.now();
   const coreUrl = blobUrl(coreText);
   const modUrl = blobUrl(moduleText.split('__VTMOTION_THREE_CORE__').join(coreUrl));
   const THREE = await import(modUrl);
   let OrbitControls = null;
   if (orbitText) OrbitControls = (await import(blobUrl(orbitText.split('__VTMOTION_THREE__').join(modUrl)))).OrbitControls;
+  const tThree = performance.now();
   const data = JSON.parse(text('view-data'));
   const tDecode0 = performance.now();
 
@@ -160,7 +162,9 @@ async function main() {
 
   // ---- Scene
   const host = document.getElementById('view');
+  const tContext0 = performance.now();
   const renderer = new THREE.WebGLRenderer({ antialias: false });
+  const contextMs = performance.now() - tContext0;
   renderer.setPixelRatio(1);
   host.appendChild(renderer.domElement);
   const scene = new THREE.Scene();
@@ -597,6 +601,10 @@ async function main() {
     },
   });
   const readyMs = performance.now() - t0;
+  // Start-up phases, ms: script start (from navigation), inflating three.js, importing it, JSON, decoding,
+  // the scene (of which the WebGL context: most of it under software rendering).
+  view.timings = { scriptStart: t0, inflate: tInflated - t0, importThree: tThree - tInflated, json: tDecode0 - tThree,
+                   decode: decodeMs, scene: performance.now() - tDecode0 - decodeMs, webglContext: contextMs };
   view.ready = true;
   requestAnimationFrame(tick);
 }

@@ -261,7 +261,7 @@ TEST_F(ViewTest, BrowserPoseAgreesWithOurKinematicsOnThreeRigs) {
   const int last = ours[0].motion.frame_count - 1;
   const nlohmann::json r = probe(page, "--frames 0,1," + std::to_string(kBent) + ",77," + std::to_string(last) +
                                            " --states LeftForeArm,LeftUpLeg --screenshot " + q(dir_ / "rigs.png") +
-                                           " --frame 60 --select 0:LeftForeArm");
+                                           " --frame " + std::to_string(kBent) + " --hover 0:LeftForeArm --select 0:LeftForeArm");
   ASSERT_TRUE(r.value("ready", false)) << r.dump().substr(0, 2000);
   EXPECT_TRUE(r["console_errors"].empty()) << r["console_errors"].dump();
   EXPECT_TRUE(r["error"].is_null()) << r["error"].dump();
@@ -300,6 +300,13 @@ TEST_F(ViewTest, BrowserPoseAgreesWithOurKinematicsOnThreeRigs) {
   EXPECT_NEAR(a["zeta"].get<double>(), jc->worst[0].zeta_deg, 0.1);
   EXPECT_EQ(r["states"]["1"][0]["LeftForeArm"], "inside");
   EXPECT_NE(r.value("panel", "").find("LeftForeArm"), std::string::npos);
+  // Hover (a real mouse event at the elbow): the tooltip and the panel name the joint and say outside.
+  ASSERT_TRUE(r.contains("hover")) << r.dump().substr(0, 1000);
+  const std::string tip = r["hover"]["tip"].is_string() ? r["hover"]["tip"].get<std::string>() : "";
+  EXPECT_NE(tip.find("LeftForeArm"), std::string::npos) << tip;
+  EXPECT_NE(tip.find("outside"), std::string::npos) << tip;
+  const std::string hover_panel = r["hover"]["panel"].is_string() ? r["hover"]["panel"].get<std::string>() : "";
+  EXPECT_NE(hover_panel.find("outside"), std::string::npos) << hover_panel;
   // Contacts: the page's planted feet at frame 77 are the ones detected on the walk.
   const auto contacts = vtmotion::detect_view_contacts(ours[0]);
   std::vector<std::string> want;

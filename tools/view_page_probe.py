@@ -2,7 +2,7 @@
 """Opens a vtmotion view page in headless Chromium and reads back what the page computed.
 
 usage: tools/view_page_probe.py PAGE.html OUT.json [--frames 0,10,50] [--screenshot S.png] [--frame F]
-                                [--select MOTION:JOINT] [--play-seconds S] [--chromium PATH] [--timeout S]
+                                [--states J1,J2] [--hover MOTION:JOINT] [--select MOTION:JOINT] [--play-seconds S] [--chromium PATH] [--timeout S]
                                 [--size 1280x720]
 
 Talks to Chromium over the DevTools protocol on a pipe (--remote-debugging-pipe: JSON messages ending
@@ -123,6 +123,7 @@ def main():
     ap.add_argument("--frames", default="0")
     ap.add_argument("--screenshot")
     ap.add_argument("--frame", type=int, help="frame shown in the screenshot")
+    ap.add_argument("--hover", help="MOTION:JOINT to move the mouse onto (a real input event) before --select")
     ap.add_argument("--select", help="MOTION:JOINT to select (click) before the screenshot")
     ap.add_argument("--states", default="", help="joints whose state is read at each frame, comma-separated")
     ap.add_argument("--play-seconds", type=float, default=0.0, help="play this long, then read the frame timer")
@@ -200,6 +201,13 @@ def main():
                     result["stats"] = ev("vtmotionView.stats()")
                 if a.frame is not None:
                     ev("vtmotionView.setFrame(%d)" % a.frame)
+                if a.hover:
+                    mi, joint = a.hover.split(":", 1)
+                    at = ev("vtmotionView.screenOf(%d, %s)" % (int(mi), json.dumps(joint)))
+                    for kind in ("mouseMoved",):
+                        b.send("Input.dispatchMouseEvent", {"type": kind, "x": at["x"], "y": at["y"]}, session=s)
+                    b.pump(0.3)
+                    result["hover"] = {"at": at, "tip": ev("vtmotionView.tip()"), "panel": ev("vtmotionView.panel()")}
                 if a.select:
                     mi, joint = a.select.split(":", 1)
                     result["panel"] = ev("vtmotionView.select(%d, %s)" % (int(mi), json.dumps(joint)))

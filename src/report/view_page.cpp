@@ -174,6 +174,10 @@ Encoded encode_channels(const Skeleton& sk, const Motion& m, double height) {
       if (!std::isfinite(v)) throw Error("channel " + std::to_string(c) + " of frame " + std::to_string(f) + " is not a number");
       if (is_rot[static_cast<std::size_t>(c)] && f > 0) v += 360.0 * std::round((prev_v - v) / 360.0);  // unwrap
       prev_v = v;
+      // Integers the page adds up exactly in doubles (2^50 steps: 1e12 degrees, or 1e10 heights).
+      if (!(std::abs(v / step) < 0x1p50))
+        throw Error("channel " + std::to_string(c) + " of frame " + std::to_string(f) + " is too large to embed (" +
+                    std::to_string(v) + ")");
       const long long q = std::llround(v / step);
       put_varint(e.stream, q - prev);
       prev = q;

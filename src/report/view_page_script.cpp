@@ -395,7 +395,11 @@ async function main() {
     return s;
   }
   renderer.domElement.addEventListener('pointermove', (ev) => {
+    const was = hover;
     hover = pick(ev);
+    // Nothing pinned: the joint under the pointer fills the panel (read-out and heat map) while hovered.
+    if (!pinned && (hover ? !was || was.motion !== hover.motion || was.joint !== hover.joint : was))
+      select(hover ? hover.motion : -1, hover ? hover.joint : -1, false);
     if (!hover) { tip.hidden = true; return; }
     tip.hidden = false; tip.textContent = describe(hover.motion, hover.joint);
     tip.style.left = (ev.clientX + 14) + 'px'; tip.style.top = (ev.clientY + 10) + 'px';
@@ -405,7 +409,7 @@ async function main() {
   renderer.domElement.addEventListener('pointerup', (ev) => {
     if (!downAt || Math.hypot(ev.clientX - downAt[0], ev.clientY - downAt[1]) > 4) return;  // a drag orbits
     const p = pick(ev);
-    select(p ? p.motion : -1, p ? p.joint : -1);
+    select(p ? p.motion : -1, p ? p.joint : -1, true);
   });
   const heatCache = new Map();
   function heatBase(h) {
@@ -436,8 +440,10 @@ async function main() {
     heatCache.set(h.name, cv);
     return cv;
   }
-  function select(mi, j) {
+  let pinned = false;  // a clicked joint stays in the panel; a hovered one only while hovered
+  function select(mi, j, pin) {
     selected = mi >= 0 ? { motion: mi, joint: j } : null;
+    pinned = !!(selected && pin);
     panel.hidden = !selected;
     if (selected) {
       panel.innerHTML = '<h3></h3><div class="info"></div><canvas width="180" height="180"></canvas>' +
@@ -508,7 +514,7 @@ async function main() {
     else if (ev.key === 'l') { loopEl.checked = !loopEl.checked; loop = loopEl.checked; }
     else if (ev.key === 'f') { followEl.checked = !followEl.checked; followEl.onchange(); }
     else if (ev.key === 'c') { resetCamera(); }
-    else if (ev.key === 'Escape') { select(-1, -1); }
+    else if (ev.key === 'Escape') { select(-1, -1, false); }
   });
 
   function resize() {
@@ -590,8 +596,17 @@ async function main() {
       const M = motions[mi], c = M.checked.get(jointIndex(M, name)), f = M.frame;
       return c ? { zeta: c.zeta[f], omega: c.omega[f], distance: c.dist[f], state: STATES[c.state[f]] } : null;
     },
+    // Where a joint is on the screen (client pixels), for pointer events.
+    screenOf(mi, name) {
+      const M = motions[mi], j = jointIndex(M, name);
+      worldOf(M.bones[j], tv).project(camera);
+      const r = renderer.domElement.getBoundingClientRect();
+      return { x: r.left + (tv.x + 1) / 2 * r.width, y: r.top + (1 - tv.y) / 2 * r.height };
+    },
+    tip() { return tip.hidden ? null : tip.textContent; },
+    panel() { return panel.hidden ? null : panel.innerText; },
     contactsAt(mi) { const M = motions[mi]; return M.contacts.filter((c) => c.inRun[M.frame]).map((c) => c.name); },
-    select(mi, name) { select(mi, jointIndex(motions[mi], name)); return panel.innerText; },
+    select(mi, name) { select(mi, jointIndex(motions[mi], name), true); return panel.innerText; },
     stats() {
       const s = dts.slice(-240).sort((a, b) => a - b), mean = s.reduce((a, b) => a + b, 0) / Math.max(1, s.length);
       return { samples: s.length, meanMs: mean, fps: mean > 0 ? 1000 / mean : 0, p95Ms: s.length ? s[Math.floor(0.95 * (s.length - 1))] : 0,

@@ -377,3 +377,43 @@ TEST(SampleMotion, LearnsSpeedPercentilesInOrder) {
 
 }  // namespace
 }  // namespace vtmotion
+
+#include "vtmotion/sampling_eval.hpp"
+
+namespace vtmotion {
+namespace {
+
+// Features are root- and heading-aligned: a posture turned about up and moved has the same features; the
+// distance of two postures is the mean per-joint distance over H (hand-made: every joint 0.1 H apart).
+TEST(SamplingEval, FeaturesIgnoreHeadingAndPosition) {
+  const MotionFile m = read_bvh(testing_data::data_file("cmu-mb/02_01.bvh"));
+  const HumanoidMapping map = map_humanoid(m.skeleton);
+  const PostureFeatures feat(m.skeleton, map, Eigen::Vector3d::UnitY());
+  EXPECT_EQ(feat.joint_count(), 19);
+  KinematicsWorkspace<double> ws;
+  forward_kinematics(m.skeleton, m.motion.frame(50).data(), ws);
+  std::vector<Eigen::Vector3d> x = ws.world_position, y = x;
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(2.1, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  for (auto& p : y) p = turn * p + Eigen::Vector3d(30, -2, 7);
+  std::vector<double> a(57), b(57);
+  feat.features(x.data(), a.data());
+  feat.features(y.data(), b.data());
+  for (int i = 0; i < 57; ++i) EXPECT_NEAR(a[i], b[i], 1e-12);
+  // Hips at the origin of the features.
+  EXPECT_EQ(a[0], 0.0);
+  std::vector<double> c = a;
+  for (int j = 0; j < 19; ++j) c[3 * j + 1] += 0.1;
+  EXPECT_NEAR(posture_distance(a.data(), c.data(), 19), 0.1, 1e-15);
+  const std::vector<double> ref = c;
+  std::vector<double> q = a;
+  q.insert(q.end(), c.begin(), c.end());
+  const auto d = nearest_distances(q, ref, 19, 2);
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_NEAR(d[0], 0.1, 1e-15);
+  EXPECT_EQ(d[1], 0.0);
+  EXPECT_NEAR(mean_pairwise_distance(q, 19), 0.1, 1e-15);
+  EXPECT_EQ(median({3, 1, 2}), 2.0);
+}
+
+}  // namespace
+}  // namespace vtmotion

@@ -58,7 +58,8 @@ class SampleRandom {
 class RegionDensity {
  public:
   RegionDensity() = default;
-  explicit RegionDensity(const FeasibleRegion& region);
+  // power: cells weigh smoothed count^power (1: the learned density; above 1 favours the dense middle).
+  explicit RegionDensity(const FeasibleRegion& region, double power = 1.0);
   bool empty() const { return cells_.empty(); }
   // Draws (degrees). Precondition: !empty().
   void draw(SampleRandom& random, double& zeta_deg, double& omega_deg) const;
@@ -157,6 +158,9 @@ struct SampleOptions {
   // Rounds of placing the drawn angles again from the references the channels reached (rigs that carry
   // placed joints rigidly); 0 = fit once.
   int fit_rounds = 4;
+  // Cells are drawn with probability proportional to smoothed count^density_power: 1 is the learned density
+  // (DOMAIN 5); 2 or 3 keeps draws nearer the most common angles (more typical, less diverse postures).
+  double density_power = 1.0;
 };
 
 // "legs", "arms", "spine" (Spine, Spine1, Neck, Head), "left-leg", "right-leg", "left-arm", "right-arm", or a

@@ -26,6 +26,7 @@ struct SampleArgs {
   std::vector<std::string> train, speed_data;
   std::string write_speeds;
   int count = 100;
+  double power = 1.0;
   std::uint64_t seed = 1;
   int threads = 1;
   int max_attempts = 1000;
@@ -83,6 +84,7 @@ int run_sample(const SampleArgs& a) {
   SampleOptions opt;
   opt.method = *method;
   opt.seed = a.seed;
+  opt.density_power = a.power;
   opt.max_attempts = a.max_attempts;
   opt.feet_on_floor = !a.no_floor;
   opt.random_heading = a.random_heading;
@@ -238,6 +240,7 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--speeds", a->speeds, "joint speed percentiles, JSON (default: constraints/default-speeds.json)");
   app.add_option("--speed-data", a->speed_data, "learn the joint speeds from these motions instead (files, folders, @lists)");
   app.add_option("--write-speeds", a->write_speeds, "write the joint speeds used (JSON) to this file");
+  app.add_option("--density-power", a->power, "draw cells by smoothed count^P (1: the learned density; 2-3: more typical postures)")->default_val(1.0)->check(number_in(0.1, 10.0));
   run = [=] { return run_sample(*a); };
 }
 Register reg("sample", setup);

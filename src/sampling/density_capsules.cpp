@@ -12,7 +12,7 @@ namespace vtmotion {
 
 // ---- RegionDensity
 
-RegionDensity::RegionDensity(const FeasibleRegion& region) {
+RegionDensity::RegionDensity(const FeasibleRegion& region, double power) {
   omega_bins_ = region.omega_bins();
   bin_deg_ = region.bin_deg();
   const auto& inside = region.inside();
@@ -20,9 +20,11 @@ RegionDensity::RegionDensity(const FeasibleRegion& region) {
   double total = 0;
   for (std::size_t c = 0; c < inside.size() && c < smoothed.size(); ++c) {
     if (!inside[c] || !(smoothed[c] > 0)) continue;
+    const double w = power == 1.0 ? smoothed[c] : std::pow(smoothed[c], power);
+    if (!(w > 0) || !std::isfinite(w)) continue;
     cells_.push_back(static_cast<int>(c));
-    weight_.push_back(smoothed[c]);
-    total += smoothed[c];
+    weight_.push_back(w);
+    total += w;
     cumulative_.push_back(total);
   }
 }

@@ -136,7 +136,7 @@ PostureSampler::PostureSampler(const MotionFile& file, const RegionModel* model,
   kept_omega_.assign(nj, 0.0);
   for (std::size_t k = 0; k < nj; ++k) {
     length_[k] = (reference_[joints_[k].refs.joint] - reference_[joints_[k].refs.refs[0]]).norm();
-    density_[k] = RegionDensity(regions_.regions[static_cast<std::size_t>(region_of_[k])]);
+    density_[k] = RegionDensity(regions_.regions[static_cast<std::size_t>(region_of_[k])], options.density_power);
   }
 
   // Placing order: from a seed of three joints (taken from the reference posture), every joint whose three

@@ -24,7 +24,7 @@ const std::map<std::string, int>& header_layers() {
       {"humanoid_test.hpp", 2},
       {"vector_torsion.hpp", 3}, {"rest_calibration.hpp", 3}, {"region_model.hpp", 4}, {"learn.hpp", 4},
       {"check.hpp", 4},          {"region_penalty.hpp", 4}, {"validate.hpp", 5},     {"svg.hpp", 5},
-      {"heatmap.hpp", 5},        {"filmstrip.hpp", 5}};
+      {"heatmap.hpp", 5},        {"filmstrip.hpp", 5},     {"statistics.hpp", 0},   {"charts.hpp", 5}};
   return m;
 }
 

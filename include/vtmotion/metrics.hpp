@@ -21,6 +21,7 @@
 #include "vtmotion/humanoid.hpp"
 #include "vtmotion/region_model.hpp"
 #include "vtmotion/skeleton.hpp"
+#include "vtmotion/statistics.hpp"  // percentile
 
 namespace vtmotion {
 
@@ -94,8 +95,6 @@ MeasuredMotion measure_motion(MotionFile file, const MeasureOptions& options = {
 // Reads a BVH file, or "SKELETON.asf MOTION.amc" given as two paths, then measure_motion.
 MeasuredMotion read_measured_motion(const std::vector<std::string>& inputs, const MeasureOptions& options = {});
 
-// The linear-interpolation percentile (numpy's default): q in [0, 100]; NaN for an empty list.
-double percentile(std::vector<double> values, double q);
 
 // ---------------------------------------------------------------------------------------------
 // Contacts (on the source).

@@ -12,6 +12,7 @@
 #include "cli/region_options.hpp"
 #include "cli/view_options.hpp"
 #include "vtmotion/body_scale.hpp"
+#include "vtmotion/charts.hpp"
 #include "vtmotion/check.hpp"
 #include "vtmotion/filmstrip.hpp"
 #include "vtmotion/learn.hpp"
@@ -106,22 +107,7 @@ std::string side_by_side(const MotionFile& source, const RetargetResult& r, Fram
   for (int f : rows) fs.frames.push_back(range.begin + f * range.step);
   fs.title = title_source;
   const Filmstrip a = draw_filmstrip(source.skeleton, source.motion, fs);
-  const double w = std::max(a.width_px, b.width_px), h = a.height_px + b.height_px;
-  auto strip_decl = [](const std::string& svg) {
-    const auto p = svg.find("<svg");
-    return p == std::string::npos ? svg : svg.substr(p);
-  };
-  std::string out = fmt::format(
-      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" "
-      "height=\"{:.0f}\" viewBox=\"0 0 {:.0f} {:.0f}\">\n",
-      w, h, w, h);
-  std::string sa = strip_decl(a.svg), sb = strip_decl(b.svg);
-  out += "<g>" + sa + "</g>\n";
-  // Nested svg elements take x/y: put the result below the source.
-  const auto at = sb.find("<svg");
-  sb.insert(at + 4, fmt::format(" y=\"{:.0f}\"", a.height_px));
-  out += "<g>" + sb + "</g>\n</svg>\n";
-  return out;
+  return stack_vertically({{a.svg, a.width_px, a.height_px}, {b.svg, b.width_px, b.height_px}});
 }
 
 // Source (the retargeted frames) and result side by side, contacts from the retarget.

@@ -47,16 +47,6 @@ double elevation_deg(const Eigen::Vector3d& d, const Eigen::Vector3d& up) {
 
 }  // namespace
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return kNotMeasured;
-  std::sort(v.begin(), v.end());
-  const double pos = std::clamp(q, 0.0, 100.0) / 100.0 * static_cast<double>(v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(std::floor(pos));
-  if (i + 1 >= v.size()) return v.back();
-  const double a = pos - static_cast<double>(i);
-  return v[i] + a * (v[i + 1] - v[i]);
-}
-
 MeasuredMotion measure_motion(MotionFile file, const MeasureOptions& options) {
   // MeasureOptions::root_offset decides the root reading here: a file the BVH reader already read as
   // OFFSET + channels (its `auto`) goes back to the channels as written first.

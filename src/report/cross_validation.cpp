@@ -6,6 +6,7 @@
 #include <random>
 #include <set>
 
+#include "report/number_text.hpp"
 #include "vtmotion/error.hpp"
 #include "vtmotion/kinematics.hpp"
 #include "vtmotion/validate.hpp"
@@ -16,16 +17,8 @@ namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
 
-std::string pct(double share, int decimals = 2) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f%%", decimals, 100.0 * share);
-  return buf;
-}
-std::string fixed(double v, int decimals) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
+using report_detail::fixed;
+inline std::string pct(double share, int decimals = 2) { return report_detail::percent(share, decimals); }
 
 bool is_walk(const MotionInput& in, const std::vector<std::string>& walks) {
   const std::string stem = in.motion.stem().string();

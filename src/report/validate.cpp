@@ -1,4 +1,5 @@
 // Validation of learned feasible regions: held-out subjects, random postures, region sizes, symmetry.
+#include "report/number_text.hpp"
 #include "vtmotion/validate.hpp"
 
 #include <algorithm>
@@ -14,16 +15,8 @@ namespace vtmotion {
 
 namespace {
 
-std::string percent(double share, int decimals = 2) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f%%", decimals, 100.0 * share);
-  return buf;
-}
-std::string fixed(double v, int decimals) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
+using report_detail::fixed;
+using report_detail::percent;
 std::string join(const std::vector<std::string>& v, const char* sep) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : sep) + x;

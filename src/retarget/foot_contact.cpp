@@ -1,4 +1,5 @@
 #include "vtmotion/foot_contact.hpp"
+#include "vtmotion/statistics.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,15 +14,6 @@ double FootContact::share() const {
 }
 
 namespace {
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = p / 100.0 * (v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const auto hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
-}
 
 }  // namespace
 
@@ -40,7 +32,7 @@ std::vector<FootContact> detect_foot_contacts(const std::vector<std::string>& na
     for (int f = 0; f < frames; ++f)
       if (!(f < static_cast<int>(skip.size()) && skip[f])) pooled[type_of[k]].push_back(positions[k][f].dot(up));
   std::vector<double> floor(static_cast<std::size_t>(types));
-  for (int t = 0; t < types; ++t) floor[t] = percentile(pooled[t], o.floor_percentile);
+  for (int t = 0; t < types; ++t) floor[t] = pooled[t].empty() ? 0.0 : percentile(pooled[t], o.floor_percentile);
   if (floor_out) *floor_out = floor;
 
   const int merge = static_cast<int>(std::lround(o.merge_gap_s / frame_time));

@@ -1,4 +1,5 @@
 #include "vtmotion/retarget.hpp"
+#include "vtmotion/statistics.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -483,13 +484,7 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
         for (const auto& e : ts.joint(j).end_sites) sole_points.push_back(point_model(j, -1, &e));
       }
     }
-    std::sort(soles.begin(), soles.end());
-    if (!soles.empty()) {
-      const double pos = opt.contact_detection.floor_percentile / 100.0 * (soles.size() - 1);
-      const auto lo = static_cast<std::size_t>(std::floor(pos));
-      const auto hi = std::min(lo + 1, soles.size() - 1);
-      floor_t = ratio * (soles[lo] + (pos - lo) * (soles[hi] - soles[lo]));
-    }
+    if (!soles.empty()) floor_t = ratio * percentile(std::move(soles), opt.contact_detection.floor_percentile);
   }
   // The target's contact level: the same low percentile of its initial foot heights (toes when both rigs
   // have them, else ankles), moved to the scaled source level by one vertical offset of the whole motion
@@ -503,13 +498,8 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
         for (int i = 0; i < nf; ++i)
           if (!skip[i]) h.push_back(eval_point(fj.point, initial[i], t0[i]).dot(up));
     double shift = 0;
-    if (!h.empty() && opt.contacts && opt.method != RetargetMethod::copy) {
-      std::sort(h.begin(), h.end());
-      const double pos = opt.contact_detection.floor_percentile / 100.0 * (h.size() - 1);
-      const auto lo = static_cast<std::size_t>(std::floor(pos));
-      const auto hi = std::min(lo + 1, h.size() - 1);
-      shift = ratio * floor_s[level_type] - (h[lo] + (pos - lo) * (h[hi] - h[lo]));
-    }
+    if (!h.empty() && opt.contacts && opt.method != RetargetMethod::copy)
+      shift = ratio * floor_s[level_type] - percentile(std::move(h), opt.contact_detection.floor_percentile);
     for (int i = 0; i < nf; ++i) {
       root_goal[i] += shift * up;
       t0[i] += shift * up;

@@ -350,6 +350,7 @@ async function main() {
     for (const M of motions) { worldOf(M.centre, tv); out.add(tv); }
     return out.divideScalar(motions.length);
   }
+  let shownFrame = -1, shownPlaying = null;
   function poseAll() {
     for (const M of motions) {
       const f = Math.min(M.F - 1, Math.floor(time / M.meta.frame_time + 1e-6));
@@ -364,9 +365,13 @@ async function main() {
       lastRoot.copy(rootNow);
     }
     const f = master.frame;
-    scrub.value = String(f);
-    clock.textContent = 'frame ' + f + ' / ' + (master.F - 1) + '  ' + (f * frameTime).toFixed(3) + ' s';
-    playBtn.innerHTML = playing ? '&#10074;&#10074;' : '&#9654;';
+    // The page's own elements change only when what they show does (each change costs a repaint).
+    if (f !== shownFrame) {
+      shownFrame = f;
+      scrub.value = String(f);
+      clock.textContent = 'frame ' + f + ' / ' + (master.F - 1) + '  ' + (f * frameTime).toFixed(3) + ' s';
+    }
+    if (playing !== shownPlaying) { shownPlaying = playing; playBtn.innerHTML = playing ? '&#10074;&#10074;' : '&#9654;'; }
     updatePanel();
   }
   function setFrame(f) { time = Math.max(0, Math.min(master.F - 1, f)) * frameTime; }
@@ -536,9 +541,10 @@ async function main() {
       for (const b of M.bones) { worldOf(b, tv); if (tv.y > top) { top = tv.y; tw.copy(tv); } }
       tw.y += 0.2;
       tw.project(camera);
-      M.label.style.left = ((tw.x + 1) / 2 * w) + 'px';
-      M.label.style.top = ((1 - tw.y) / 2 * h) + 'px';
-      M.label.hidden = tw.z > 1;
+      const x = Math.round((tw.x + 1) / 2 * w), y = Math.round((1 - tw.y) / 2 * h), hide = tw.z > 1;
+      if (x !== M.labelX) { M.labelX = x; M.label.style.left = x + 'px'; }
+      if (y !== M.labelY) { M.labelY = y; M.label.style.top = y + 'px'; }
+      if (hide !== M.label.hidden) M.label.hidden = hide;
     }
   }
   function tick(now) {

@@ -308,14 +308,17 @@ async function main() {
     }
   }
   // Side by side: each figure's root path starts at its own place on the x axis.
-  const box = new THREE.Box3();
+  let zLo = 0, zHi = 0;  // the range of the hips' paths along z, after placing
   for (const M of motions) {
     const xs = [];
     const step = Math.max(1, Math.floor(M.F / 200));
     for (let f = 0; f < M.F; f += step) { pose(M, f); worldOf(M.centre, tv); xs.push(tv.x, tv.z); }
     pose(M, 0); worldOf(M.centre, tv);
     let lo = Infinity, hi = -Infinity;
-    for (let k = 0; k < xs.length; k += 2) { lo = Math.min(lo, xs[k] - tv.x); hi = Math.max(hi, xs[k] - tv.x); }
+    for (let k = 0; k < xs.length; k += 2) {
+      lo = Math.min(lo, xs[k] - tv.x); hi = Math.max(hi, xs[k] - tv.x);
+      zLo = Math.min(zLo, xs[k + 1] - tv.z); zHi = Math.max(zHi, xs[k + 1] - tv.z);
+    }
     const half = 0.5;
     const shift = cursorX + half - lo - tv.x;
     M.place.position.x += shift;
@@ -327,12 +330,16 @@ async function main() {
   const centreX = (cursorX - 0.3) / 2;
   for (const M of motions) { M.place.position.x -= centreX; for (const c of M.contacts) for (const r of c.plants) r.position.x -= centreX; }
   const width = Math.max(4, cursorX + 2);
-  const grid = new THREE.GridHelper(Math.ceil(width / 2) * 2 + 4, Math.ceil(width / 2) * 2 + 4, 0x999999, 0xcccccc);
+  const gridSize = Math.ceil(Math.max(width, zHi - zLo + 4) / 2) * 2 + 4;
+  const grid = new THREE.GridHelper(gridSize, gridSize, 0x999999, 0xcccccc);
+  grid.position.z = (zLo + zHi) / 2;
   scene.add(grid);
 
+  // The camera in front of the paths (+z side), far enough to see every figure side by side whole.
   function resetCamera() {
-    camera.position.set(0, 1.5, 1.2 + width * 0.55);
-    if (controls) { controls.target.set(0, 0.9, 0); controls.update(); } else camera.lookAt(0, 0.9, 0);
+    const zc = (zLo + zHi) / 2;
+    camera.position.set(0, 1.5, zHi + 2.2 + width * 0.45);
+    if (controls) { controls.target.set(0, 0.9, zc); controls.update(); } else camera.lookAt(0, 0.9, zc);
   }
   resetCamera();
 

@@ -150,6 +150,42 @@ TEST(ViewPage, Base64IsRfc4648) {
   EXPECT_EQ(vtmotion::base64_encode(std::string("\xff\x00\x80", 3)), "/wCA");
 }
 
+// deflate_raw against an independent inflater (Python's zlib, raw stream): empty input, bytes of every
+// value (the 9-bit literals), runs longer than the longest match (258), matches at the far end of the
+// window (distance codes 28 and 29), pseudo-random bytes without matches, and three.js-like text.
+TEST_F(ViewTest, DeflateRoundTripsThroughZlib) {
+  if (!on_path("python3")) GTEST_SKIP() << "python3 not on PATH";
+  std::vector<std::string> inputs = {"", "a", std::string(1000, 'x')};
+  std::string all;
+  for (int i = 0; i < 256; ++i) all += static_cast<char>(i);
+  inputs.push_back(all + all);
+  std::string far_match;
+  unsigned x = 12345;
+  for (int i = 0; i < 30000; ++i) {
+    x = x * 1103515245u + 12345u;
+    far_match += static_cast<char>(x >> 24);
+  }
+  const std::string random = far_match;
+  far_match += far_match.substr(0, 500);  // a match 30,000 bytes back
+  inputs.push_back(random);
+  inputs.push_back(far_match);
+  std::string text;
+  for (int i = 0; i < 2000; ++i) text += "function f" + std::to_string(i % 37) + "(a, b) { return a * " + std::to_string(i) + " + b; }\n";
+  inputs.push_back(text);
+  for (std::size_t k = 0; k < inputs.size(); ++k) {
+    SCOPED_TRACE("input " + std::to_string(k));
+    const fs::path z = write("in" + std::to_string(k) + ".z", vtmotion::deflate_raw(inputs[k]));
+    const fs::path back = dir_ / ("out" + std::to_string(k));
+    const auto r = shell("python3 -c \"import sys, zlib; open(sys.argv[2], 'wb').write(zlib.decompress(open(sys.argv[1], 'rb').read(), -15))\" " +
+                         q(z) + " " + q(back));
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(vtmotion::read_text_file(back), inputs[k]);
+    if (k == 6) {
+      EXPECT_LT(fs::file_size(z), inputs[k].size() / 4);  // repetitive text shrinks
+    }
+  }
+}
+
 TEST(ViewPage, MissingThreeIsAnErrorNamingTheFolder) {
   vtmotion::ViewMotion vm;
   vm.name = "walk";

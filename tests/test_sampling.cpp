@@ -417,3 +417,54 @@ TEST(SamplingEval, FeaturesIgnoreHeadingAndPosition) {
 
 }  // namespace
 }  // namespace vtmotion
+
+#include "vtmotion/sample_goals.hpp"
+
+namespace vtmotion {
+namespace {
+
+// Goals: the left hand at a point in front of the hips with both feet flat on the floor is met within 0.005 H
+// by every posture, which stays inside every region; a point 1.6 H above the floor cannot be reached with the
+// feet down (overhead reach is about 1.25 H): the hand's residual says so (more than 0.1 H left, the rest of
+// the gap taken by feet lifted off the floor, whose residuals are reported too).
+TEST(SampleGoals, ReachableGoalsMetUnreachableReported) {
+  const MotionFile m = read_bvh(testing_data::data_file("cmu-mb/02_01.bvh"));
+  const RegionModel model = read_default_model();
+  const PostureSampler s(m, &model, {});
+  const RegionPenaltyModel fields(model);
+  const auto reach = parse_goals(R"({"goals": [{"joint": "LeftHand", "at": [4, -1, 5]}, {"feet_on_floor": true}]})", "g.json");
+  const auto far = parse_goals(R"({"goals": [{"joint": "LeftHand", "at": [4, 23, 5]}, {"feet_on_floor": true}]})", "g.json");
+  ASSERT_EQ(reach.size(), 2u);
+  std::vector<double> ch(static_cast<std::size_t>(s.skeleton().channel_count()));
+  for (int i = 0; i < 5; ++i) {
+    SampleRandom r(4, static_cast<std::uint64_t>(i));
+    SampleCounts c;
+    s.sample(r, ch.data(), c);
+    std::vector<double> a = ch, b = ch;
+    const GoalSolveReport ra = solve_posture_goals(s, fields, reach, a.data());
+    ASSERT_EQ(ra.goals.size(), 3u);  // the hand, the left foot, the right foot
+    for (const auto& g : ra.goals) EXPECT_TRUE(g.met) << g.goal << " " << g.residual_h;
+    EXPECT_TRUE(ra.verdict.outside.empty());
+    // The hand is where asked (independent check by forward kinematics).
+    KinematicsWorkspace<double> ws;
+    forward_kinematics(s.skeleton(), a.data(), ws);
+    EXPECT_LT((ws.world_position[*s.mapping().joint_of("LeftHand")] - Eigen::Vector3d(4, -1, 5)).norm(), 0.005 * s.body_height());
+    const GoalSolveReport rb = solve_posture_goals(s, fields, far, b.data());
+    EXPECT_FALSE(rb.goals[0].met);
+    EXPECT_GT(rb.goals[0].residual_h, 0.1);
+    // Hand and feet cannot all be within tolerance: the gap is shared, never hidden.
+    EXPECT_GT(rb.goals[0].residual_h + std::max(rb.goals[1].residual_h, rb.goals[2].residual_h), 0.2);
+  }
+  EXPECT_THROW(parse_goals(R"({"goals": [{"joint": "LeftPaw", "at": [0, 0, 0]}]})", "g.json"), ParseError);
+  EXPECT_THROW(parse_goals(R"({"goals": [{"joint": "LeftHand"}]})", "g.json"), ParseError);
+  EXPECT_THROW(parse_goals(R"({"goals": [{"joint": "LeftHand", "at": [0, 0, 0], "speed": 1}]})", "g.json"), ParseError);
+  try {
+    parse_goals("{\n  \"goals\": [\n  }", "g.json");
+    FAIL();
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("g.json:3:"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace vtmotion

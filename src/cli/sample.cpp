@@ -14,6 +14,7 @@
 #include "vtmotion/filmstrip.hpp"
 #include "vtmotion/learn.hpp"
 #include "vtmotion/metrics.hpp"
+#include "vtmotion/sample_goals.hpp"
 #include "vtmotion/sample_motion.hpp"
 #include "vtmotion/sampling.hpp"
 
@@ -24,7 +25,7 @@ struct SampleArgs {
   std::vector<std::string> skeleton;
   std::string model, method = "vt", output, summary, keep, pose, filmstrip, profile, speeds;
   std::vector<std::string> train, speed_data;
-  std::string write_speeds;
+  std::string write_speeds, goals;
   int count = 100;
   double power = 1.0;
   std::uint64_t seed = 1;
@@ -74,6 +75,7 @@ int run_sample(const SampleArgs& a) {
   if (!a.filmstrip.empty()) refuse_output_over_inputs(a.filmstrip, inputs, "--filmstrip");
   if (!a.keep.empty() && a.pose.empty()) throw UsageError("--keep needs --pose FILE:FRAME");
   if (a.motion && *method != SampleMethod::vt) throw UsageError("--motion needs --method vt");
+  if (!a.goals.empty() && (a.motion || *method != SampleMethod::vt)) throw UsageError("--goals needs --method vt and postures (not --motion)");
   if (!a.speeds.empty() && !a.speed_data.empty()) throw UsageError("give --speeds or --speed-data, not both");
   if (!a.write_speeds.empty()) refuse_output_over_inputs(a.write_speeds, inputs, "--write-speeds");
   if (*method == SampleMethod::box && a.train.empty())
@@ -169,6 +171,43 @@ int run_sample(const SampleArgs& a) {
     out = sampler.sample_postures(a.count, counts, threads, [&](int done, int) { bar.update(done); });
     bar.finish();
   }
+  nlohmann::json goals_summary;
+  if (!a.goals.empty()) {
+    const std::vector<PostureGoal> goals = parse_goals(read_text_file(a.goals), a.goals);
+    const RegionPenaltyModel fields(*model, opt.region);
+    Progress bar("goals", out.frame_count);
+    std::vector<std::vector<GoalResidual>> per_goal;
+    int inside = 0;
+    for (int f = 0; f < out.frame_count; ++f) {
+      const GoalSolveReport r = solve_posture_goals(sampler, fields, goals, out.frame(f).data());
+      if (per_goal.empty()) per_goal.resize(r.goals.size());
+      for (std::size_t g = 0; g < r.goals.size(); ++g) per_goal[g].push_back(r.goals[g]);
+      inside += r.verdict.outside.empty() && !r.verdict.degenerate;
+      bar.update(f + 1);
+    }
+    bar.finish();
+    auto& gj = goals_summary["goals"] = nlohmann::json::array();
+    for (const auto& v : per_goal) {
+      int met = 0;
+      double worst = 0, sum = 0, worst_units = 0;
+      for (const auto& r : v) {
+        met += r.met;
+        worst = std::max(worst, r.residual_h);
+        worst_units = std::max(worst_units, r.residual);
+        sum += r.residual_h;
+      }
+      gj.push_back({{"goal", v.front().goal},
+                    {"met", met},
+                    {"of", v.size()},
+                    {"mean_residual_H", sum / static_cast<double>(v.size())},
+                    {"max_residual_H", worst},
+                    {"max_residual", worst_units}});
+      std::cerr << fmt::format("goal {}: met in {} of {} postures (within {} H), residual mean {:.4f} H, max {:.4f} H ({:.3g} file units)\n",
+                               v.front().goal, met, v.size(), GoalSolveOptions{}.tolerance_h, sum / static_cast<double>(v.size()), worst, worst_units);
+    }
+    goals_summary["postures_inside_after"] = inside;
+    std::cerr << fmt::format("goals: {} of {} solved postures have every joint inside its region\n", inside, out.frame_count);
+  }
   write_output(a.output, write_bvh(sampler.skeleton(), out));
   if (!a.filmstrip.empty()) {
     FilmstripOptions fo;
@@ -195,6 +234,7 @@ int run_sample(const SampleArgs& a) {
   }
   if (*method == SampleMethod::box) j["box"] = box.source;
   if (a.motion) j["motion"] = motion_summary;
+  if (!a.goals.empty()) j["goals"] = goals_summary;
   if (!a.summary.empty()) write_output(a.summary, json_text(j) + "\n");
   const long long redrawn = counts.attempts - counts.postures;
   std::cerr << fmt::format("{} {}: {} {} ({} attempts, {} redrawn, {} never passed) -> {}\n", a.method,
@@ -234,6 +274,9 @@ void setup(CLI::App& app, Runner& run) {
   app.add_flag("--no-reject", a->no_reject, "vt: keep every draw (no region check, no self-intersection test)");
   app.add_flag("--reject", a->reject, "uniform, box: redraw postures outside a region or intersecting themselves, as vt does");
   app.add_option("--profile", a->profile, "rig profile name or profile JSON file (default: the best built-in)");
+  app.add_option("--goals", a->goals,
+                 "JSON goals {\"goals\": [{\"joint\": \"LeftHand\", \"at\": [x, y, z]}, {\"feet_on_floor\": true}]}: each "
+                 "posture is moved to meet them, inside its regions (Ceres, the regions' penalty); residuals in the summary");
   app.add_flag("--motion", a->motion, "a smooth random motion instead of postures");
   app.add_option("--frames", a->frames, "frames of the motion")->default_val(300)->check(CLI::Range(1, 10000000));
   app.add_option("--fps", a->fps, "frame rate of the motion")->default_val(30.0)->check(number_in(1.0, 1000.0));

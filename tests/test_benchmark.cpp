@@ -96,7 +96,7 @@ TEST(BenchCases, ShardsPartitionTheCases) {
   BenchOptions o;
   o.bodies = {{"a", "all=0.8", {}, false, false, ""}, {"b", "all=1.2", {}, false, false, ""}};
   o.motions = {{"m1", "x.bvh"}, {"m2", "y.bvh"}, {"m3", "z.bvh"}};
-  o.commercial = {{"002_01", "s.bvh", "c.bvh"}};
+  o.commercial = {{"002_01", "s.bvh", "c.bvh", {}}};
   const auto all = bench_cases(o);
   ASSERT_EQ(all.size(), 2u * 3 * 3 + 4);
   EXPECT_EQ(all.back().method, "commercial");
@@ -266,7 +266,11 @@ TEST_F(BenchReal, CommercialTrialIsScoredWithItsOwnTimeBaseAndCcBaseHeadingIsKep
   const fs::path data = fs::path(VTMOTION_SHARED_DIR) / "data";
   BenchOptions o;
   const auto trials = commercial_trials(data);
-  ASSERT_EQ(trials.size(), 16u);  // 16 of the 18 cmu-ccbase trials have a cmu-mb twin
+  // 16 of the 18 cmu-ccbase trials have a cmu-mb twin; 003_01 and 003_02 come from CMU's ASF/AMC.
+  ASSERT_EQ(trials.size(), 18u);
+  int amc = 0;
+  for (const auto& t : trials) amc += t.source_skeleton.empty() ? 0 : 1;
+  EXPECT_EQ(amc, 2);
   o.commercial = {trials.front()};
   ASSERT_EQ(o.commercial[0].name, "002_01");
   o.methods = {RetargetMethod::ik};

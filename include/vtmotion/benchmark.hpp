@@ -35,7 +35,8 @@ struct BenchMotion {
 // A commercial retargeter's output with its source: the file is scored, not made.
 struct CommercialTrial {
   std::string name;                    // "002_01"
-  std::filesystem::path source, file;  // cmu-mb source, the commercial output
+  std::filesystem::path source, file;  // the source (BVH, or the AMC of source_skeleton), the commercial output
+  std::filesystem::path source_skeleton;  // the .asf when the source is an .amc; empty for BVH
 };
 
 // The built-in suite under a data folder holding cmu-mb, cmu-ccbase and bandai-namco (../shared/data):
@@ -45,7 +46,8 @@ struct CommercialTrial {
 std::vector<BenchBody> builtin_bench_bodies(const std::filesystem::path& data_dir);
 // Walk, run, jump, dance and cartwheel from cmu-mb (those present).
 std::vector<BenchMotion> builtin_bench_motions(const std::filesystem::path& data_dir);
-// The cmu-ccbase trials whose cmu-mb twin exists ("002_01" <- "02_01").
+// The cmu-ccbase trials whose source exists: the cmu-mb twin ("002_01" <- "02_01"), else the CMU
+// ASF/AMC original in cmu-asfamc ("003_01" <- 03.asf + 03_01.amc).
 std::vector<CommercialTrial> commercial_trials(const std::filesystem::path& data_dir);
 
 // People split in two for judging with a model the solver never saw: the sorted subjects alternate

@@ -10,6 +10,7 @@
 #include "vtmotion/bvh.hpp"
 #include "vtmotion/check.hpp"
 #include "vtmotion/error.hpp"
+#include "vtmotion/learn.hpp"
 #include "vtmotion/metrics.hpp"
 
 namespace vtmotion {
@@ -38,7 +39,7 @@ BenchRow run_case(const BenchOptions& o, const BenchCase& c, const Judges& judge
   row.motion = c.motion;
   row.method = c.method;
   try {
-    fs::path source_file, target_file;
+    fs::path source_file, source_skeleton, target_file;
     const BenchBody* body = nullptr;
     if (c.kind == "suite") {
       body = &o.bodies.at(static_cast<std::size_t>(c.body_index));
@@ -47,6 +48,7 @@ BenchRow run_case(const BenchOptions& o, const BenchCase& c, const Judges& judge
     } else {
       const CommercialTrial& t = o.commercial.at(static_cast<std::size_t>(c.trial_index));
       source_file = t.source;
+      source_skeleton = t.source_skeleton;
       target_file = t.file;
     }
     ScoreOptions so;
@@ -66,7 +68,7 @@ BenchRow run_case(const BenchOptions& o, const BenchCase& c, const Judges& judge
     } else {
       const auto method = parse_retarget_method(c.method);
       if (!method) throw Error("unknown method '" + c.method + "'");
-      const MotionFile source = read_bvh(source_file);
+      const MotionFile source = load_motion_input({source_file, source_skeleton});
       MotionFile target;
       RetargetOptions ro;
       ro.method = *method;
@@ -108,7 +110,9 @@ BenchRow run_case(const BenchOptions& o, const BenchCase& c, const Judges& judge
       so.time_offset = 0.0;  // one output frame per source frame, same frame time
     }
     so.target = &target_skeleton;
-    const ScoreResult s = score_files({source_file.string()}, {scored.string()}, so);
+    std::vector<std::string> source_inputs{source_file.string()};
+    if (!source_skeleton.empty()) source_inputs.insert(source_inputs.begin(), source_skeleton.string());
+    const ScoreResult s = score_files(source_inputs, {scored.string()}, so);
     row.frames = s.output.frames;
     row.columns = score_columns(s);
     row.ok = true;

@@ -52,8 +52,11 @@ std::vector<CommercialTrial> commercial_trials(const fs::path& data) {
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string stem = e.path().stem().string();
     if (e.path().extension() != ".bvh" || stem.size() != 6 || stem[3] != '_' || stem[0] != '0') continue;
-    const fs::path src = data / "cmu-mb" / (stem.substr(1) + ".bvh");  // 002_01 <- 02_01
-    if (fs::exists(src)) t.push_back({stem, src, e.path()});
+    const std::string trial = stem.substr(1);  // 002_01 <- 02_01
+    const fs::path src = data / "cmu-mb" / (trial + ".bvh");
+    const fs::path amc = data / "cmu-asfamc" / (trial + ".amc"), asf = data / "cmu-asfamc" / (trial.substr(0, 2) + ".asf");
+    if (fs::exists(src)) t.push_back({stem, src, e.path(), {}});
+    else if (fs::exists(amc) && fs::exists(asf)) t.push_back({stem, amc, e.path(), asf});
   }
   std::sort(t.begin(), t.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
   return t;

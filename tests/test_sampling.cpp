@@ -468,3 +468,46 @@ TEST(SampleGoals, ReachableGoalsMetUnreachableReported) {
 
 }  // namespace
 }  // namespace vtmotion
+
+#include "vtmotion/asf_amc.hpp"
+
+namespace vtmotion {
+namespace {
+
+// The ASF limits box: on the skeleton read from 02.asf, every drawn posture's dofs (recovered from the written
+// channels as M = C^-1 L C, ZYX) lie within the bone's limits line (lfemur: rx -160..20, ry -70..70, rz -60..70).
+TEST(PostureSampler, AsfLimitsBoxStaysWithinTheLimits) {
+  const auto asf_path = testing_data::data_file("cmu-asfamc/02.asf");
+  const AsfSkeleton asf = read_asf(asf_path);
+  const MotionFile m = read_asf_amc(asf_path, testing_data::data_file("cmu-asfamc/02_01.amc"));
+  const ChannelBox box = channel_box_from_asf(m.skeleton, asf);
+  EXPECT_GE(box.asf.size(), 20u);
+  SampleOptions o;
+  o.method = SampleMethod::box;
+  o.box = &box;
+  o.reject_outside = o.reject_self_intersection = false;
+  const PostureSampler s(m, nullptr, o);
+  SampleCounts c;
+  const Motion out = s.sample_postures(50, c, 1);
+  const auto femur = std::find_if(asf.bones.begin(), asf.bones.end(), [](const AsfBone& b) { return b.name == "lfemur"; });
+  ASSERT_NE(femur, asf.bones.end());
+  const int j = *m.skeleton.find("lfemur");
+  const JointLayout& l = m.skeleton.layout(j);
+  const auto order = *euler_order_from_axes(l.rotation_axis[0], l.rotation_axis[1], l.rotation_axis[2]);
+  const Eigen::Matrix3d axis = asf_axis_rotation(femur->axis_deg, femur->axis_order);
+  for (int f = 0; f < out.frame_count; ++f) {
+    Eigen::Vector3d e;
+    for (int k = 0; k < 3; ++k) e[k] = out.frame(f)[static_cast<std::size_t>(l.rotation_channel[k])];
+    const Eigen::Matrix3d dofs = axis.transpose() * euler_to_matrix(order, e) * axis;
+    const Eigen::Vector3d zyx = matrix_to_euler(EulerOrder::ZYX, dofs);  // (rz, ry, rx)
+    EXPECT_GE(zyx[2], -160 - 1e-9);
+    EXPECT_LE(zyx[2], 20 + 1e-9);
+    EXPECT_GE(zyx[1], -70 - 1e-9);
+    EXPECT_LE(zyx[1], 70 + 1e-9);
+    EXPECT_GE(zyx[0], -60 - 1e-9);
+    EXPECT_LE(zyx[0], 70 + 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace vtmotion

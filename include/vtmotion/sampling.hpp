@@ -128,11 +128,24 @@ struct ChannelBox {
   std::vector<double> lo, hi;  // skeleton.channel_count() values
   std::vector<char> known;     // per channel: a range was found (else uniform [-180, 180))
   std::string source;          // "training data (N files, F frames)", "ASF limits"
+  // ASF limits (channel_box_from_asf): per skeleton joint named as an ASF bone, the bone's axis rotation C
+  // and its rotation dofs' limits; the draw is M = Rz(rz) Ry(ry) Rx(rx) with each dof uniform in its limits
+  // (infinite bounds: [-180, 180]), written as the joint's local rotation C M C^-1 in its channel order.
+  struct AsfJoint {
+    int joint = -1;
+    Eigen::Matrix3d axis = Eigen::Matrix3d::Identity();
+    std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};  // rx, ry, rz (0, 0 for a missing dof)
+  };
+  std::vector<AsfJoint> asf;
 };
 // The minimum and maximum of each rotation channel over motions on rigs that have joints of the same
 // names and channels (matched by joint name and channel axis; other joints stay unknown). Throws Error when
 // no channel of the skeleton is found in the motions.
 ChannelBox channel_box_from_motions(const Skeleton& skeleton, const std::vector<const MotionFile*>& motions);
+// The ASF `limits` of the bones of an ASF skeleton (joints matched by bone name: the skeleton read from that
+// ASF with its AMC). Throws Error when no joint is an ASF bone with rotation dofs.
+struct AsfSkeleton;
+ChannelBox channel_box_from_asf(const Skeleton& skeleton, const AsfSkeleton& asf);
 // Uniform [-180, 180) on every rotation channel (the uniform baseline's box).
 ChannelBox uniform_channel_box(const Skeleton& skeleton);
 

@@ -25,7 +25,7 @@ struct SampleArgs {
   std::vector<std::string> skeleton;
   std::string model, method = "vt", output, summary, keep, pose, filmstrip, profile, speeds;
   std::vector<std::string> train, speed_data;
-  std::string write_speeds, goals;
+  std::string write_speeds, goals, asf_limits;
   int count = 100;
   double power = 1.0;
   std::uint64_t seed = 1;
@@ -70,6 +70,7 @@ int run_sample(const SampleArgs& a) {
   std::vector<std::string> inputs = a.skeleton;
   if (!a.model.empty()) inputs.push_back(a.model);
   for (const auto& t : a.train) inputs.push_back(t);
+  if (!a.asf_limits.empty()) inputs.push_back(a.asf_limits);
   refuse_output_over_inputs(a.output, inputs);
   if (!a.summary.empty()) refuse_output_over_inputs(a.summary, inputs, "--summary");
   if (!a.filmstrip.empty()) refuse_output_over_inputs(a.filmstrip, inputs, "--filmstrip");
@@ -78,8 +79,9 @@ int run_sample(const SampleArgs& a) {
   if (!a.goals.empty() && (a.motion || *method != SampleMethod::vt)) throw UsageError("--goals needs --method vt and postures (not --motion)");
   if (!a.speeds.empty() && !a.speed_data.empty()) throw UsageError("give --speeds or --speed-data, not both");
   if (!a.write_speeds.empty()) refuse_output_over_inputs(a.write_speeds, inputs, "--write-speeds");
-  if (*method == SampleMethod::box && a.train.empty())
-    throw UsageError("--method box needs --train FILES... (motions on the same rig: the channel ranges)");
+  if (*method == SampleMethod::box && a.train.empty() && a.asf_limits.empty())
+    throw UsageError("--method box needs --train FILES... (motions on the same rig: the channel ranges) or --asf-limits SKELETON.asf");
+  if (!a.train.empty() && !a.asf_limits.empty()) throw UsageError("give --train or --asf-limits, not both");
 
   MotionFile skeleton = load_motion(a.skeleton);
   RigProfile storage;
@@ -99,7 +101,10 @@ int run_sample(const SampleArgs& a) {
   std::optional<RegionModel> model;
   if (*method == SampleMethod::vt || reject || !a.keep.empty()) model = load_model_or_default(a.model, &model_path);
   ChannelBox box;
-  if (*method == SampleMethod::box) {
+  if (*method == SampleMethod::box && !a.asf_limits.empty()) {
+    box = channel_box_from_asf(skeleton.skeleton, read_asf(a.asf_limits));
+    opt.box = &box;
+  } else if (*method == SampleMethod::box) {
     std::vector<MotionFile> files;
     for (const auto& in : collect_motion_inputs(a.train)) files.push_back(load_motion_input(in));
     std::vector<const MotionFile*> ptrs;
@@ -265,6 +270,7 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--summary", a->summary, "JSON: how many postures were redrawn, per reason");
   app.add_option("--filmstrip", a->filmstrip, "SVG filmstrip of 20 postures (front and side)");
   app.add_option("--train", a->train, "training motions for --method box (files, folders, @lists)");
+  app.add_option("--asf-limits", a->asf_limits, "method box: the ASF's joint limits instead of --train (the skeleton read from that ASF)");
   app.add_option("--keep", a->keep, "joints kept from --pose: legs, arms, spine, left-leg, ..., or joint names (comma-separated)");
   app.add_option("--pose", a->pose, "FILE[:FRAME], the posture --keep takes joints from");
   app.add_option("--threads", a->threads, "threads (0 = all cores)")->default_val(1)->check(CLI::Range(0, 1024));

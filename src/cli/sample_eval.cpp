@@ -23,7 +23,7 @@ namespace {
 
 struct EvalArgs {
   std::vector<std::string> skeleton, heldout, training, box_train;
-  std::string model, heldout_model, output, json, filmstrips, label;
+  std::string model, heldout_model, output, json, filmstrips, label, asf_limits;
   int count = 1000, step = 4, max_real = 20000, threads = 1;
   double power = 1.0;
   std::uint64_t seed = 1;
@@ -116,14 +116,16 @@ int run_eval(const EvalArgs& a) {
   j["seed"] = a.seed;
   std::vector<MotionFile> box_files;
   ChannelBox box;
-  if (!a.box_train.empty()) {
+  if (!a.asf_limits.empty()) {
+    box = channel_box_from_asf(skeleton.skeleton, read_asf(a.asf_limits));
+  } else if (!a.box_train.empty()) {
     for (const auto& in : collect_motion_inputs(a.box_train)) box_files.push_back(load_motion_input(in));
     std::vector<const MotionFile*> ptrs;
     for (const auto& f : box_files) ptrs.push_back(&f);
     box = channel_box_from_motions(skeleton.skeleton, ptrs);
   }
   std::vector<SampleMethod> methods{SampleMethod::vt};
-  if (!a.box_train.empty()) methods.push_back(SampleMethod::box);
+  if (!a.box_train.empty() || !a.asf_limits.empty()) methods.push_back(SampleMethod::box);
   methods.push_back(SampleMethod::uniform);
   for (SampleMethod method : methods) {
     SampleOptions o = base;
@@ -219,6 +221,7 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--heldout", a->heldout, "real motions of held-out people on the same rig (files, folders, @lists)")->required();
   app.add_option("--training", a->training, "real motions of the training people on the same rig (the real baseline)");
   app.add_option("--box-train", a->box_train, "motions on the same rig whose channel ranges make the box baseline");
+  app.add_option("--asf-limits", a->asf_limits, "the box baseline from this ASF's joint limits instead of --box-train");
   app.add_option("--count", a->count, "postures per method")->default_val(1000)->check(CLI::Range(2, 1000000));
   app.add_option("--seed", a->seed, "random seed")->default_val(1);
   app.add_option("--step", a->step, "every step-th frame of the real motions")->default_val(4)->check(CLI::Range(1, 1000));

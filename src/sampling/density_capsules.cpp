@@ -4,6 +4,7 @@
 #include <limits>
 #include <set>
 
+#include "vtmotion/asf_amc.hpp"
 #include "vtmotion/body_scale.hpp"
 #include "vtmotion/error.hpp"
 #include "vtmotion/sampling.hpp"
@@ -259,6 +260,29 @@ ChannelBox channel_box_from_motions(const Skeleton& sk, const std::vector<const 
     }
   if (found == 0) throw Error("box: no rotation channel of the skeleton is in the training motions (joints are matched by name)");
   b.source = "training data (" + std::to_string(files) + " files, " + std::to_string(frames) + " frames)";
+  return b;
+}
+
+ChannelBox channel_box_from_asf(const Skeleton& sk, const AsfSkeleton& asf) {
+  ChannelBox b = uniform_channel_box(sk);
+  for (const auto& bone : asf.bones) {
+    const auto j = sk.find(bone.name);
+    if (!j || sk.layout(*j).rotation_count != 3) continue;
+    ChannelBox::AsfJoint a;
+    a.joint = *j;
+    a.axis = asf_axis_rotation(bone.axis_deg, bone.axis_order);
+    bool any = false;
+    for (std::size_t d = 0; d < bone.dofs.size() && d < bone.limits.size(); ++d) {
+      if (!is_rotation(bone.dofs[d])) continue;
+      const int axis = static_cast<int>(bone.dofs[d]);  // rx 0, ry 1, rz 2
+      a.lo[static_cast<std::size_t>(axis)] = std::isfinite(bone.limits[d].first) ? bone.limits[d].first : -180.0;
+      a.hi[static_cast<std::size_t>(axis)] = std::isfinite(bone.limits[d].second) ? bone.limits[d].second : 180.0;
+      any = true;
+    }
+    if (any) b.asf.push_back(a);
+  }
+  if (b.asf.empty()) throw Error("box: no joint of the skeleton is an ASF bone with rotation dofs (" + asf.source + ")");
+  b.source = "ASF limits (" + asf.source + ", " + std::to_string(b.asf.size()) + " bones)";
   return b;
 }
 

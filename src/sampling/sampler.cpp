@@ -430,6 +430,19 @@ void PostureSampler::draw_channels_baseline(SampleRandom& random, double* channe
                                                                            : random.uniform(-180.0, 180.0);
     }
   }
+  // ASF limits: the dofs drawn in the bone's axis frame, written as the joint's local rotation.
+  for (const auto& a : box_.asf) {
+    if (options_.method != SampleMethod::box || a.joint == 0 || (hips && a.joint == *hips)) continue;
+    const JointLayout& l = sk.layout(a.joint);
+    const auto order = euler_order_from_axes(l.rotation_axis[0], l.rotation_axis[1], l.rotation_axis[2]);
+    if (!order) continue;
+    std::array<double, 3> v{};
+    for (int d = 0; d < 3; ++d) v[static_cast<std::size_t>(d)] = random.uniform(a.lo[static_cast<std::size_t>(d)], a.hi[static_cast<std::size_t>(d)]);
+    const Mat3 m = axis_rotation(2, v[2] * (M_PI / 180.0)) * axis_rotation(1, v[1] * (M_PI / 180.0)) *
+                   axis_rotation(0, v[0] * (M_PI / 180.0));
+    const Vec3 e = matrix_to_euler(*order, a.axis * m * a.axis.transpose(), Vec3::Zero());
+    for (int k = 0; k < 3; ++k) channels[l.rotation_channel[k]] = e[k];
+  }
   if (options_.random_heading && sk.layout(0).rotation_count == 3) {
     // Turn the root about up.
     const JointLayout& l = sk.layout(0);

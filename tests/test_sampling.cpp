@@ -339,7 +339,9 @@ TEST(SampleMotion, SmoothInsideAndDeterministic) {
   Eigen::Vector3d prev;
   for (int f = 0; f < back.motion.frame_count; ++f) {
     forward_kinematics(back.skeleton, back.motion.frame(f).data(), ws);
-    if (f > 0) EXPECT_LT((ws.world_position[hips] - prev).norm(), 0.1 * s.body_height()) << f;
+    if (f > 0) {
+      EXPECT_LT((ws.world_position[hips] - prev).norm(), 0.1 * s.body_height()) << f;
+    }
     prev = ws.world_position[hips];
   }
 }

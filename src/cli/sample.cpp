@@ -12,6 +12,8 @@
 #include "cli/outputs.hpp"
 #include "cli/region_options.hpp"
 #include "vtmotion/filmstrip.hpp"
+#include "vtmotion/view_page.hpp"
+#include "cli/view_options.hpp"
 #include "vtmotion/learn.hpp"
 #include "vtmotion/metrics.hpp"
 #include "vtmotion/sample_goals.hpp"
@@ -23,7 +25,7 @@ namespace {
 
 struct SampleArgs {
   std::vector<std::string> skeleton;
-  std::string model, method = "vt", output, summary, keep, pose, filmstrip, profile, speeds;
+  std::string model, method = "vt", output, summary, keep, pose, filmstrip, profile, speeds, view;
   std::vector<std::string> train, speed_data;
   std::string write_speeds, goals, asf_limits;
   int count = 100;
@@ -74,6 +76,10 @@ int run_sample(const SampleArgs& a) {
   refuse_output_over_inputs(a.output, inputs);
   if (!a.summary.empty()) refuse_output_over_inputs(a.summary, inputs, "--summary");
   if (!a.filmstrip.empty()) refuse_output_over_inputs(a.filmstrip, inputs, "--filmstrip");
+  if (!a.view.empty()) {
+    refuse_output_over_inputs(a.view, inputs, "--view");
+    resolve_three_dir("");  // fail before the work when three.js is missing
+  }
   if (!a.keep.empty() && a.pose.empty()) throw UsageError("--keep needs --pose FILE:FRAME");
   if (a.motion && *method != SampleMethod::vt) throw UsageError("--motion needs --method vt");
   if (!a.goals.empty() && (a.motion || *method != SampleMethod::vt)) throw UsageError("--goals needs --method vt and postures (not --motion)");
@@ -223,6 +229,24 @@ int run_sample(const SampleArgs& a) {
     fo.figure_height_px = 120;
     write_output(a.filmstrip, draw_filmstrip(sampler.skeleton(), out, fo).svg);
   }
+  if (!a.view.empty()) {
+    // The postures (or the motion) on a page, bones coloured by their region state.
+    ViewPageOptions vo;
+    vo.three_dir = resolve_three_dir("");
+    const RegionModel shipped = model ? RegionModel{} : read_default_model();
+    vo.model = model ? &*model : &shipped;
+    vo.detect_contacts = a.motion;
+    vo.title = fmt::format("vtmotion sample --method {} --seed {}", a.method, a.seed);
+    MotionFile m;
+    m.skeleton = sampler.skeleton();
+    m.motion = out;
+    m.source = a.output;
+    write_output(a.view, build_view_page({ViewMotion{fmt::format("sample --method {}", a.method), std::move(m), nullptr,
+                                                     a.motion ? std::nullopt : std::optional<std::vector<ViewContacts>>(
+                                                                                       std::vector<ViewContacts>{})}},
+                                         vo)
+                             .html);
+  }
   nlohmann::json j;
   j["skeleton"] = a.skeleton.back();
   j["profile"] = sampler.mapping().profile;
@@ -269,6 +293,8 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("-o,--output", a->output, "output BVH")->required();
   app.add_option("--summary", a->summary, "JSON: how many postures were redrawn, per reason");
   app.add_option("--filmstrip", a->filmstrip, "SVG filmstrip of 20 postures (front and side)");
+  app.add_option("--view", a->view, "also write a viewer page (vtmotion view) playing the postures or the motion; three.js "
+                                    "from $VTMOTION_THREE_DIR or build/threejs");
   app.add_option("--train", a->train, "training motions for --method box (files, folders, @lists)");
   app.add_option("--asf-limits", a->asf_limits, "method box: the ASF's joint limits instead of --train (the skeleton read from that ASF)");
   app.add_option("--keep", a->keep, "joints kept from --pose: legs, arms, spine, left-leg, ..., or joint names (comma-separated)");

@@ -23,6 +23,15 @@ template <typename T>
 inline T deg_to_rad(T deg) { return deg * T(M_PI / 180.0); }
 inline double rad_to_deg(double rad) { return rad * (180.0 / M_PI); }
 
+// The signed coordinate axis (+-X, +-Y, +-Z) nearest a direction: the one of its largest component.
+inline Eigen::Vector3d nearest_signed_axis(const Eigen::Vector3d& v) {
+  Eigen::Index i;
+  v.cwiseAbs().maxCoeff(&i);
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  a[i] = v[i] >= 0 ? 1 : -1;
+  return a;
+}
+
 // Elementary rotation about axis (0, 1, 2) by angle in radians.
 template <typename T>
 Eigen::Matrix<T, 3, 3> axis_rotation(int axis, const T& angle_rad) {

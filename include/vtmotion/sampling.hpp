@@ -270,6 +270,9 @@ class PostureSampler {
  private:
   void draw_channels_baseline(SampleRandom& random, double* channels) const;
   bool draw_vt_channels(SampleRandom& random, double* channels) const;
+  // Draws every joint's angles (z, w) and places them on the reference posture (x), turned when asked.
+  bool draw_placed(SampleRandom& random, std::vector<double>& z, std::vector<double>& w,
+                   std::vector<Eigen::Vector3d>& x) const;
 
   SampleOptions options_;
   Skeleton skeleton_;

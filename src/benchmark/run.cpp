@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "vtmotion/benchmark.hpp"
@@ -82,16 +83,6 @@ BenchRow run_case(const BenchOptions& o, const BenchCase& c, const Judges& judge
         target.motion = source.motion;
         target.source = "scaled(" + body->scale + ")";
         ro.target_profile = nullptr;
-        // The body itself, so that bone lengths can be checked from files alone.
-        Motion one;
-        one.channel_count = source.motion.channel_count;
-        one.frame_time = source.motion.frame_time;
-        one.frame_count = 1;
-        const auto f0 = source.motion.frame(std::min(1, source.motion.frame_count - 1));
-        one.values.assign(f0.begin(), f0.end());
-        const fs::path body_file = o.out_dir / "bodies" / bench_file_stem(c.body) / (bench_file_stem(c.motion) + ".bvh");
-        fs::create_directories(body_file.parent_path());
-        write_text_file_atomic(body_file, write_bvh(target.skeleton, one));
       } else {
         target = read_bvh(target_file);
       }
@@ -122,6 +113,32 @@ BenchRow run_case(const BenchOptions& o, const BenchCase& c, const Judges& judge
   }
   row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return row;
+}
+
+// Each scaled body the shard's cases use, once per source motion, so that bone lengths can be checked
+// from files alone: its skeleton with the source's first motion frame. A source that cannot be read is
+// left to its cases, which report it.
+void write_scaled_bodies(const BenchOptions& o, const std::vector<BenchCase>& cases) {
+  std::set<std::pair<int, int>> done;
+  for (const auto& c : cases) {
+    if (c.kind != "suite" || !o.bodies.at(static_cast<std::size_t>(c.body_index)).target_file.empty()) continue;
+    if (!done.insert({c.body_index, c.motion_index}).second) continue;
+    try {
+      const MotionFile source = read_bvh(o.motions.at(static_cast<std::size_t>(c.motion_index)).file);
+      const BenchBody& body = o.bodies[static_cast<std::size_t>(c.body_index)];
+      const Skeleton scaled = scale_skeleton(source.skeleton, map_humanoid(source.skeleton), parse_scale_spec(body.scale));
+      Motion one;
+      one.channel_count = source.motion.channel_count;
+      one.frame_time = source.motion.frame_time;
+      one.frame_count = 1;
+      const auto f0 = source.motion.frame(std::min(1, source.motion.frame_count - 1));
+      one.values.assign(f0.begin(), f0.end());
+      const fs::path file = o.out_dir / "bodies" / bench_file_stem(c.body) / (bench_file_stem(c.motion) + ".bvh");
+      fs::create_directories(file.parent_path());
+      write_text_file_atomic(file, write_bvh(scaled, one));
+    } catch (const std::exception&) {
+    }
+  }
 }
 
 }  // namespace
@@ -171,6 +188,7 @@ std::vector<BenchCase> shard_cases(const std::vector<BenchCase>& cases, int inde
 
 std::vector<BenchRow> run_bench(const BenchOptions& o) {
   const std::vector<BenchCase> cases = shard_cases(bench_cases(o), o.shard_index, o.shard_count);
+  write_scaled_bodies(o, cases);
   Judges judges;
   if (o.judge_model) judges.regions = build_feasible_regions(*o.judge_model);
   if (o.judge_model2) judges.regions2 = build_feasible_regions(*o.judge_model2);

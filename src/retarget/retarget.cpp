@@ -11,6 +11,7 @@
 
 #include "vtmotion/body_scale.hpp"
 #include "vtmotion/error.hpp"
+#include "vtmotion/rotation.hpp"
 #include "vtmotion/humanoid_test.hpp"
 #include "vtmotion/kinematics.hpp"
 #include "vtmotion/rest_calibration.hpp"
@@ -93,14 +94,6 @@ std::optional<Mat3> triad(const Vec3& p_in, const Vec3& s_in) {
 
 Mat3 minimal_rotation(const Vec3& from, const Vec3& to) {
   return Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix();
-}
-
-Vec3 principal_axis(const Vec3& v) {
-  Eigen::Index i;
-  v.cwiseAbs().maxCoeff(&i);
-  Vec3 a = Vec3::Zero();
-  a[i] = v[i] >= 0 ? 1 : -1;
-  return a;
 }
 
 struct Posture {
@@ -315,7 +308,7 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
     }
   }
   const Posture ref_t = reference_posture(target_reference, mt, sum.target_reference, body_t);
-  const Vec3 up = principal_axis(body_s.world_from_body.col(1));
+  const Vec3 up = nearest_signed_axis(body_s.world_from_body.col(1));
   for (auto& s : slots) {
     if (s.primary_child >= 0) {
       const Vec3 pt = ref_t.position[s.primary_child] - ref_t.position[s.joint];

@@ -12,6 +12,7 @@
 #include "vtmotion/error.hpp"
 #include "vtmotion/humanoid_test.hpp"
 #include "vtmotion/kinematics.hpp"
+#include "vtmotion/rotation.hpp"
 #include "vtmotion/learn.hpp"
 #include "vtmotion/sampling.hpp"
 
@@ -20,14 +21,6 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
-
-Vec3 principal_axis(const Vec3& v) {
-  Eigen::Index i;
-  v.cwiseAbs().maxCoeff(&i);
-  Vec3 a = Vec3::Zero();
-  a[i] = v[i] >= 0 ? 1 : -1;
-  return a;
-}
 
 std::vector<Vec3> positions_of(const Skeleton& sk, const double* channels) {
   KinematicsWorkspace<double> ws;
@@ -76,7 +69,7 @@ PostureSampler::PostureSampler(const MotionFile& file, const RegionModel* model,
   if (!body.standing)
     throw Error("the skeleton has no standing reference posture (" + body.reason +
                 "): give a file whose rest pose or frame 0 is standing");
-  up_ = principal_axis(body.world_from_body.col(1));
+  up_ = nearest_signed_axis(body.world_from_body.col(1));
 
   // Foot points and the floor.
   for (const char* side : {"LeftFoot", "RightFoot"}) {
@@ -344,8 +337,8 @@ void PostureSampler::turn_heading(double angle_rad, std::vector<Vec3>& x) const 
     if (placed_[j]) x[j] = centre + turn * (x[j] - centre);
 }
 
-bool PostureSampler::draw_positions(SampleRandom& random, std::vector<Vec3>& x) const {
-  thread_local std::vector<double> z, w;
+bool PostureSampler::draw_placed(SampleRandom& random, std::vector<double>& z, std::vector<double>& w,
+                                 std::vector<Vec3>& x) const {
   z.assign(joints_.size(), 0.0);
   w.assign(joints_.size(), 0.0);
   draw_angles(random, z.data(), w.data());
@@ -353,6 +346,11 @@ bool PostureSampler::draw_positions(SampleRandom& random, std::vector<Vec3>& x) 
   if (!place_drawn(z.data(), w.data(), x)) return false;
   if (options_.random_heading) turn_heading(random.uniform(0.0, 2.0 * M_PI), x);
   return true;
+}
+
+bool PostureSampler::draw_positions(SampleRandom& random, std::vector<Vec3>& x) const {
+  thread_local std::vector<double> z, w;
+  return draw_placed(random, z, w, x);
 }
 
 bool PostureSampler::realize(const double* zeta_deg, const double* omega_deg, std::vector<Vec3>& x, const double* previous,
@@ -408,12 +406,7 @@ void PostureSampler::channels_from(const std::vector<Vec3>& x, const double* pre
 bool PostureSampler::draw_vt_channels(SampleRandom& random, double* channels) const {
   thread_local std::vector<Vec3> x;
   thread_local std::vector<double> z, w;
-  z.assign(joints_.size(), 0.0);
-  w.assign(joints_.size(), 0.0);
-  draw_angles(random, z.data(), w.data());
-  x = reference_;
-  if (!place_drawn(z.data(), w.data(), x)) return false;
-  if (options_.random_heading) turn_heading(random.uniform(0.0, 2.0 * M_PI), x);
+  if (!draw_placed(random, z, w, x)) return false;
   return realize(z.data(), w.data(), x, nullptr, channels);
 }
 

@@ -158,9 +158,12 @@ TEST(Check, OtherRigsThroughCanonicalNames) {
     // neck, limbs: references up their own chain). The verify-only joints (Spine, Spine1, UpLeg, Leg:
     // references across the pelvis) carry the rig's pelvis geometry and are shifted by up to ~50
     // degrees (measured, docs/notes/regions.md), so they are not asserted. Random postures are outside.
+    // The conditioned table's regions hold more of the sphere for some joints (a forearm's 51%), so a
+    // random posture's joints are outside 42-47% of the time each; the whole body always.
     EXPECT_LT(mean_outside(natural, true), 0.25) << mean_outside(natural, true);
-    EXPECT_GT(mean_outside(random, true), 0.5) << mean_outside(random, true);
-    EXPECT_GT(mean_outside(random), 0.5);
+    EXPECT_GT(mean_outside(random, true), 0.4) << mean_outside(random, true);
+    EXPECT_GT(mean_outside(random), 0.4);
+    EXPECT_GE(random.whole_body_outside_share, 0.99);
     EXPECT_GT(random.whole_body_outside_share, 0.99);
   }
 }

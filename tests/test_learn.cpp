@@ -121,8 +121,9 @@ TEST(LearnInputs, Shards) {
 }
 
 TEST(Learn, HistogramMatchesIndependentAngles) {
-  // Head of the CMU MotionBuilder rig: Table I gives (Neck, Spine1, Spine), the paper's Neck being the
-  // file's Neck1. Angles here come from our own formulas on world positions, binned by hand.
+  // Head of the CMU MotionBuilder rig: the conditioned table gives (Neck, LowerNeck|Spine1, RightUpLeg),
+  // the paper's Neck being the file's Neck1 and LowerNeck its zero-length Neck. Angles here come from our
+  // own formulas on world positions, binned by hand; frames within 2 degrees of collinear are left out.
   const MotionFile m = read_bvh(kExamples / "02_01.bvh");
   const HumanoidMapping mapping = map_humanoid(m.skeleton);
   RegionModel model(2.0);
@@ -130,16 +131,17 @@ TEST(Learn, HistogramMatchesIndependentAngles) {
   EXPECT_EQ(frames, 344u);
   const JointHistogram* head = model.find("Head");
   ASSERT_NE(head, nullptr);
-  EXPECT_EQ(head->refs, (std::array<std::string, 3>{"Neck", "Spine1", "Spine"}));
+  EXPECT_EQ(head->refs, (std::array<std::string, 3>{"Neck", "LowerNeck|Spine1", "RightUpLeg"}));
   const JointHistogram* spine = model.find("Spine");
   ASSERT_NE(spine, nullptr);
-  EXPECT_EQ(spine->refs, (std::array<std::string, 3>{"Hips", "RightUpLeg", "RightLeg"}));
+  EXPECT_EQ(spine->refs, (std::array<std::string, 3>{"LowerBack|Hips", "RightUpLeg", "LeftUpLeg"}));
   EXPECT_FALSE(spine->buildable);
   EXPECT_TRUE(model.find("LeftForeArm")->buildable);
   const auto& sk = m.skeleton;
-  const int v = *sk.find("Head"), r1 = *sk.find("Neck1"), r2 = *sk.find("Spine1"), r3 = *sk.find("Spine");
+  const int v = *sk.find("Head"), r1 = *sk.find("Neck1"), r2 = *sk.find("Neck"), r3 = *sk.find("RightUpLeg");
   const auto pos = world_positions(sk, m.motion);
   std::vector<std::uint64_t> expect(90 * 180, 0);
+  std::uint64_t left_out = 0;
   const int n = sk.joint_count();
   for (int f = 0; f < m.motion.frame_count; ++f) {
     const Eigen::Vector3d x1 = pos[f * n + r1], x2 = pos[f * n + r2], x3 = pos[f * n + r3], xv = pos[f * n + v];
@@ -150,13 +152,18 @@ TEST(Learn, HistogramMatchesIndependentAngles) {
     double omega = std::atan2(n1.cross(n2).dot((x1 - x2).normalized()), n1.dot(n2)) * 180 / M_PI;
     if (omega < 0) omega += 360;
     const int zb = std::min(89, static_cast<int>(zeta / 2)), wb = static_cast<int>(omega / 2) % 180;
+    const Eigen::Vector3d b1 = x2 - x3, b2 = x1 - x2;
+    if (std::asin(b1.cross(b2).norm() / (b1.norm() * b2.norm())) * 180 / M_PI < 2.0) {
+      ++left_out;
+      continue;
+    }
     ++expect[zb * 180 + wb];
   }
   int differing = 0;
   for (std::size_t i = 0; i < expect.size(); ++i) differing += expect[i] != head->counts[i];
   // Binning may differ only for angles within rounding of a cell border.
   EXPECT_LE(differing, 2);
-  EXPECT_EQ(head->total(), 344u);
+  EXPECT_EQ(head->total(), 344u - left_out);
   // Paper joints first, in the paper's order.
   ASSERT_GE(model.joints.size(), 18u);
   sort_model_joints(model);
@@ -212,7 +219,12 @@ TEST(Learn, IndependentOfThreadsAndEqualToMergedShards) {
   EXPECT_EQ(all.model.profile, "cmu-mb");
   EXPECT_EQ(all.model.joints.size(), 18u);
   EXPECT_EQ(all.model.provenance.tool_version, VTMOTION_VERSION);
-  for (const auto& h : all.model.joints) EXPECT_EQ(h.total(), all.frames) << h.joint;  // no undefined angle here
+  // Every frame counts except where the one undefined-torsion rule (kUndefinedFrameDeg) leaves a joint's
+  // frame out: one Head frame of these four files.
+  for (const auto& h : all.model.joints) {
+    EXPECT_LE(h.total(), all.frames) << h.joint;
+    EXPECT_GE(h.total() + 2, all.frames) << h.joint;
+  }
   LearnOptions three;
   three.threads = 3;
   expect_same_counts(learn_regions(inputs, three).model, all.model);
@@ -285,7 +297,7 @@ TEST(LearnCli, ShardsMergedEqualAllInOne) {
   t.write("bad.json", "{\"format\": \"vtmotion-regions\", \"version\": 1, \"bin_deg\": 4, \"joints\": []}");
   EXPECT_NE(run_cli("merge " + all + " " + (t.path / "bad.json").string() + " -o " + (t.path / "y.json").string()), 0);
   // Calibrated (the default) and --raw models measure angles differently: they do not merge.
-  EXPECT_EQ(read_region_model(all).calibration, "rest-pose-1");
+  EXPECT_EQ(read_region_model(all).calibration, "rest-pose-2");
   const std::string raw = (t.path / "raw.json").string();
   ASSERT_EQ(run_cli("learn " + ex + " -o " + raw + " --raw --threads 1"), 0);
   EXPECT_EQ(read_region_model(raw).calibration, "");

@@ -111,7 +111,7 @@ TEST(ReferenceJoints, CanonicalTableEqualsRuleOnCmu) {
   const MotionFile m = read_bvh(path);
   const HumanoidMapping map = map_humanoid(m.skeleton);
   ASSERT_EQ(map.profile, "cmu-mb");
-  const auto canon = canonical_reference_joints(m.skeleton, map);
+  const auto canon = canonical_reference_joints(m.skeleton, map, ReferenceTable::paper);
   ASSERT_EQ(canon.size(), 18u);
   const Table t = named(m.skeleton, canon);
   EXPECT_EQ(t, kTableI);
@@ -124,7 +124,7 @@ TEST(ReferenceJoints, CanonicalTableEqualsRuleOnCmu) {
     EXPECT_EQ(rule[k].refs, canon[k].refs);
     EXPECT_EQ(rule[k].buildable, canon[k].buildable);
   }
-  const auto all = analysed_joints(m.skeleton, map);
+  const auto all = analysed_joints(m.skeleton, map, ReferenceTable::paper);
   EXPECT_EQ(all.size(), 20u);
 }
 
@@ -180,7 +180,7 @@ TEST(ReferenceJoints, ProfileOverridesReplaceTheRule) {
   const Table rule = named(m.skeleton, reference_joints(m.skeleton, &map));
   EXPECT_EQ(rule.at("Spine"), (std::array<std::string, 3>{"Hips", "LeftUpLeg", "LeftLeg"}));
   EXPECT_EQ(rule.at("Spine1"), (std::array<std::string, 3>{"Spine", "Hips", "RightUpLeg"}));
-  const Table canon = named(m.skeleton, canonical_reference_joints(m.skeleton, map));
+  const Table canon = named(m.skeleton, canonical_reference_joints(m.skeleton, map, ReferenceTable::paper));
   EXPECT_EQ(canon.at("Spine"), (std::array<std::string, 3>{"Hips", "LeftUpLeg", "LeftLeg"}));
 }
 
@@ -221,7 +221,7 @@ TEST(ReferenceJoints, RandomTreesAreWellFormed) {
     const Skeleton sk(dfs);
     const auto zero = zero_length_joints(sk);
     const HumanoidMapping map = map_humanoid(sk);
-    for (const auto& r : analysed_joints(sk, map)) {
+    for (const auto& r : analysed_joints(sk, map, ReferenceTable::paper)) {
       ASSERT_GE(r.joint, 1);
       ASSERT_FALSE(zero[r.joint]);
       bool all_anc = true;
@@ -282,7 +282,7 @@ TEST(ReferenceJoints, CliRefsAndAngles) {
     ASSERT_EQ(rc, 0);
     ASSERT_EQ(ja.size(), 18u);
     EXPECT_EQ(ja[10]["joint"], "lfemur");
-    EXPECT_EQ(ja[10]["refs"], nlohmann::json({"root", "upperback", "thorax"}));
+    EXPECT_EQ(ja[10]["refs"], nlohmann::json({"root", "upperback", "rfemur"}));  // the conditioned table's LeftUpLeg
     const std::string a = run_cli("angles " + asf.string() + " " + amc.string() + " --frames 0:1 --canonical", &rc);
     ASSERT_EQ(rc, 0);
     EXPECT_NE(a.find("\n0,LeftUpLeg,"), std::string::npos);
@@ -300,7 +300,7 @@ TEST(ReferenceJoints, CliRefsAndAngles) {
                            "LeftUpLeg": "LeftUpLeg", "LeftLeg": "LeftLeg"},
                            "references": {"Spine": ["Hips", "LeftUpLeg", "LeftLeg"]}})";
   }
-  const auto jp = nlohmann::json::parse(run_cli("refs --json --table canonical --profile " + prof.string() + " " + path.string(), &rc));
+  const auto jp = nlohmann::json::parse(run_cli("refs --json --table paper --profile " + prof.string() + " " + path.string(), &rc));
   std::filesystem::remove(prof);
   ASSERT_EQ(rc, 0);
   ASSERT_EQ(jp.size(), 3u);  // Spine (overridden), LeftUpLeg, LeftLeg have all references mapped

@@ -205,7 +205,7 @@ TEST(RegionModel, RejectsWrongFiles) {
   expect_error("", "invalid JSON");
   expect_error(with("\"vtmotion-regions\"", "\"something\""), "not a vtmotion region model");
   // Version 2 (tolerances) is read too; the next one is not.
-  expect_error(with("\"version\": 1", "\"version\": 3"), "format version 3 is not supported");
+  expect_error(with("\"version\": 1", "\"version\": 4"), "format version 4 is not supported");
   expect_error(with("\"version\": 1", "\"version\": 0"), "format version 0 is not supported");
   expect_error(with("\"bin_deg\": 10", "\"bin_deg\": 7"), "bin size must divide 180");
   expect_error(with("\"zeta_bins\": 18", "\"zeta_bins\": 17"), "does not match bin_deg");
@@ -338,8 +338,10 @@ TEST(FeasibleRegion, SingleCellAndDistances) {
   EXPECT_NEAR(r.distance_outside_deg(91, 181), vector_angle_deg(direction(91, 181), direction(91, 1)) - 1.0, 1e-9);
   EXPECT_NEAR(r.distance_outside_deg(91, 351), vector_angle_deg(direction(91, 351), direction(91, 1)) - 1.0, 1e-9);
   EXPECT_NEAR(r.distance_outside_deg(0.0, 123.0), 90.0, 1e-9);  // the pole is 91 degrees from the centre
-  EXPECT_NEAR(r.distance_outside_deg(0.5, std::nan("")), 90.0, 1e-9);  // NaN omega in a pole row: the pole
-  EXPECT_TRUE(std::isnan(r.distance_outside_deg(45.0, std::nan(""))));
+  // An undefined omega is judged on zeta alone: the distance along the meridian to the inside row.
+  EXPECT_NEAR(r.distance_outside_deg(0.5, std::nan("")), 89.5, 1e-9);
+  EXPECT_NEAR(r.distance_outside_deg(45.0, std::nan("")), 45.0, 1e-9);
+  EXPECT_EQ(r.distance_outside_deg(91.5, std::nan("")), 0.0);
   EXPECT_NEAR(r.share_of_square(), 1.0 / (90 * 180), 1e-15);
   EXPECT_NEAR(r.share_of_sphere(), cell_area_sr(2.0, 45) / (4 * M_PI), 1e-15);
   EXPECT_NEAR(r.signed_distance_deg(91, 1), -(vector_angle_deg(direction(91, 1), direction(91, 3)) - 1.0), 1e-9);

@@ -324,7 +324,7 @@ TEST(RegionPenalty, ZeroInsideGrowingOutside) {
 TEST(RegionPenalty, FadesOutForCollinearReferences) {
   const RegionDistanceField f(cap_mask(90, 180, 30), kZetaBins, kOmegaBins, kBin);
   RegionPenaltyOptions o;
-  EXPECT_EQ(o.fade_begin_deg, 0.5);
+  EXPECT_EQ(o.fade_begin_deg, 1.0);  // the one rule: kUndefinedFrameDeg / 2 and kUndefinedFrameDeg
   EXPECT_EQ(o.fade_end_deg, 2.0);
   o.fade_begin_deg = 2.0;  // wider, to sample the fade finely
   o.fade_end_deg = 8.0;
@@ -581,6 +581,7 @@ TEST(RegionPenalty, GradientCheckerOnALearnedRegion) {
   for (const char* f : {"02_01.bvh", "02_05.bvh", "02_07.bvh", "49_02.bvh", "49_08.bvh"}) train.push_back({dir / f, ""});
   LearnOptions lo;
   lo.threads = 2;
+  lo.table = ReferenceTable::paper;  // the probe postures below were chosen on Table I's regions
   const LearnResult learned = learn_regions(train, lo);
   ASSERT_EQ(learned.files_ok, 5u);
   const RegionPenaltyModel penalties(learned.model);

@@ -134,12 +134,12 @@ TEST(RegionTolerance, FormatVersionTwoRoundTripsAndVersionOneIsStillRead) {
   EXPECT_EQ(region_model_to_json(back), v2);
   // A newer version is refused with a message saying so; tolerances in a version-1 file are refused.
   std::string v3 = v2;
-  v3.replace(v3.find("\"version\": 2"), 12, "\"version\": 3");
+  v3.replace(v3.find("\"version\": 2"), 12, "\"version\": 4");
   try {
-    region_model_from_json(v3, "v3.json");
-    FAIL() << "version 3 accepted";
+    region_model_from_json(v3, "v4.json");
+    FAIL() << "version 4 accepted";
   } catch (const ParseError& e) {
-    EXPECT_NE(std::string(e.what()).find("format version 3 is not supported"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("format version 4 is not supported"), std::string::npos) << e.what();
   }
   std::string bad = v2;
   bad.replace(bad.find("\"version\": 2"), 12, "\"version\": 1");

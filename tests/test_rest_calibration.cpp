@@ -88,7 +88,7 @@ double angle_gap(double a, double b) {
 
 MotionAngles calibrated_angles(const MotionFile& m, RestCalibration* out = nullptr) {
   const HumanoidMapping mapping = map_humanoid(m.skeleton);
-  MotionAngles a = motion_angles(m.skeleton, m.motion, canonical_reference_joints(m.skeleton, mapping));
+  MotionAngles a = motion_angles(m.skeleton, m.motion, canonical_reference_joints(m.skeleton, mapping, ReferenceTable::paper));
   const RestCalibration c = rest_calibration(m.skeleton, mapping, a.refs, &m.motion);
   apply_rest_calibration(c, a);
   if (out) *out = c;
@@ -130,8 +130,8 @@ TEST(RestCalibration, MovedTrunkLandmarksGiveTheSameLegAngles) {
   ASSERT_TRUE(cb.standing) << cb.reason;
   EXPECT_EQ(ca.source, "rest pose");
   const HumanoidMapping ma = map_humanoid(a.skeleton), mb = map_humanoid(b.skeleton);
-  const MotionAngles raw_a = motion_angles(a.skeleton, a.motion, canonical_reference_joints(a.skeleton, ma));
-  const MotionAngles raw_b = motion_angles(b.skeleton, b.motion, canonical_reference_joints(b.skeleton, mb));
+  const MotionAngles raw_a = motion_angles(a.skeleton, a.motion, canonical_reference_joints(a.skeleton, ma, ReferenceTable::paper));
+  const MotionAngles raw_b = motion_angles(b.skeleton, b.motion, canonical_reference_joints(b.skeleton, mb, ReferenceTable::paper));
   for (const char* joint : {"LeftLeg", "RightLeg"}) {
     const int k = column_of(ga, a.skeleton, joint);
     ASSERT_GE(k, 0) << joint;
@@ -162,7 +162,7 @@ TEST(RestCalibration, LimbFramesAreLeftAloneAndNearCollinearSpineFramesShiftZeta
   RestCalibration c;
   const MotionAngles g = calibrated_angles(a, &c);
   const HumanoidMapping mapping = map_humanoid(a.skeleton);
-  const MotionAngles raw = motion_angles(a.skeleton, a.motion, canonical_reference_joints(a.skeleton, mapping));
+  const MotionAngles raw = motion_angles(a.skeleton, a.motion, canonical_reference_joints(a.skeleton, mapping, ReferenceTable::paper));
   for (const char* joint : {"LeftHand", "RightHand", "LeftFoot", "RightFoot", "LeftToeBase", "RightToeBase"}) {
     const int k = column_of(g, a.skeleton, joint);
     ASSERT_GE(k, 0) << joint;
@@ -201,7 +201,7 @@ TEST(RestCalibration, CanonicalRigIsTheIdentity) {
   if (!std::filesystem::exists(file)) GTEST_SKIP() << "shared data not found: " << file;
   const MotionFile m = read_bvh(file);
   const HumanoidMapping mapping = map_humanoid(m.skeleton);
-  const std::vector<ReferenceJoints> refs = canonical_reference_joints(m.skeleton, mapping);
+  const std::vector<ReferenceJoints> refs = canonical_reference_joints(m.skeleton, mapping, ReferenceTable::paper);
   const RestCalibration c = rest_calibration(m.skeleton, mapping, refs, &m.motion);
   ASSERT_TRUE(c.standing) << c.reason;
   EXPECT_EQ(c.source, "rest pose");
@@ -231,7 +231,7 @@ TEST(RestCalibration, RestPoseThatIsNotAPostureFallsBackToFrameZero) {
   const RestBodyFrame body = rest_body_frame(m.skeleton.rest_positions(), mapping);
   EXPECT_FALSE(body.standing);
   EXPECT_FALSE(body.reason.empty());
-  const auto refs = canonical_reference_joints(m.skeleton, mapping);
+  const auto refs = canonical_reference_joints(m.skeleton, mapping, ReferenceTable::paper);
   const RestCalibration c = rest_calibration(m.skeleton, mapping, refs, &m.motion);
   EXPECT_FALSE(c.standing);  // frame 0 is the rest pose here
   EXPECT_NE(c.reason.find("; nor does frame 0"), std::string::npos) << c.reason;
@@ -243,7 +243,7 @@ TEST(RestCalibration, RestPoseThatIsNotAPostureFallsBackToFrameZero) {
   if (!std::filesystem::exists(bandai)) bandai = testing_data::synthetic_file("bandai_02_01.bvh");
   const MotionFile b = read_bvh(bandai);
   const HumanoidMapping bm = map_humanoid(b.skeleton);
-  const RestCalibration cb = rest_calibration(b.skeleton, bm, canonical_reference_joints(b.skeleton, bm), &b.motion);
+  const RestCalibration cb = rest_calibration(b.skeleton, bm, canonical_reference_joints(b.skeleton, bm, ReferenceTable::paper), &b.motion);
   EXPECT_TRUE(cb.standing) << cb.reason;
   EXPECT_EQ(cb.source, "frame 0");
   EXPECT_FALSE(cb.reason.empty());
@@ -305,7 +305,7 @@ TEST(RestCalibration, CheckThroughCanonicalNamesOnOtherRigs) {
   const RegionModel calibrated = learn_regions(train, lo).model;
   lo.rest_calibration = false;
   const RegionModel raw = learn_regions(train, lo).model;
-  EXPECT_EQ(calibrated.calibration, kRestCalibrationName);
+  EXPECT_EQ(calibrated.calibration, kRestBoneCalibrationName);  // the conditioned table's default
   EXPECT_EQ(raw.calibration, "");
   const MotionFile d = read_bvh(daz);
   const CheckResult with = check_motion(d, calibrated), without = check_motion(d, raw);
@@ -343,7 +343,7 @@ TEST(RestCalibration, AsfAndMotionBuilderConversionsOfOneTrialAgree) {
   const MotionFile b = read_asf_amc(asf, testing_data::data_file("cmu-asfamc/02_01.amc"));
   auto means = [](const MotionFile& m, bool calibrate, int first_frame) {
     const HumanoidMapping mapping = map_humanoid(m.skeleton);
-    MotionAngles g = motion_angles(m.skeleton, m.motion, canonical_reference_joints(m.skeleton, mapping));
+    MotionAngles g = motion_angles(m.skeleton, m.motion, canonical_reference_joints(m.skeleton, mapping, ReferenceTable::paper));
     if (calibrate) apply_rest_calibration(rest_calibration(m.skeleton, mapping, g.refs, &m.motion), g);
     std::map<std::string, double> mean;
     for (std::size_t k = 0; k < g.refs.size(); ++k) {
@@ -379,10 +379,10 @@ TEST(RestCalibration, PenaltyOnBothRigsAgrees) {
       mask[static_cast<std::size_t>(z) * wb + w] = angular_distance_deg(2.0 * z + 1.0, 2.0 * w + 1.0, 90.0, 90.0) < 40.0;
   const RegionDistanceField field(mask, zb, wb, 2.0);
   const HumanoidMapping ma = map_humanoid(a.skeleton), mb = map_humanoid(b.skeleton);
-  const auto refs = canonical_reference_joints(a.skeleton, ma);
-  ASSERT_EQ(refs.size(), canonical_reference_joints(b.skeleton, mb).size());
+  const auto refs = canonical_reference_joints(a.skeleton, ma, ReferenceTable::paper);
+  ASSERT_EQ(refs.size(), canonical_reference_joints(b.skeleton, mb, ReferenceTable::paper).size());
   const RestCalibration ca = rest_calibration(a.skeleton, ma, refs, &a.motion);
-  const RestCalibration cb = rest_calibration(b.skeleton, mb, canonical_reference_joints(b.skeleton, mb), &b.motion);
+  const RestCalibration cb = rest_calibration(b.skeleton, mb, canonical_reference_joints(b.skeleton, mb, ReferenceTable::paper), &b.motion);
   const auto pa = world_positions(a.skeleton, a.motion), pb = world_positions(b.skeleton, b.motion);
   const int n = a.skeleton.joint_count();
   int nonzero = 0;

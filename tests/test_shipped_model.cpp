@@ -1,5 +1,6 @@
-// The shipped default model: readable, small, the paper's joints with Table I references, and exactly
-// what the command in constraints/README.md rebuilds from the shared CMU data.
+// The shipped models: readable, small, the paper's joints with the conditioned table's references (the
+// default) and with Table I's (paper-model.json), and exactly what the commands in constraints/README.md
+// rebuild from the shared CMU data.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,46 +15,71 @@ namespace fs = std::filesystem;
 
 namespace {
 const fs::path kShippedModel = fs::path(VTMOTION_SOURCE_DIR) / "constraints" / "default-model.json";
+const fs::path kPaperModel = fs::path(VTMOTION_SOURCE_DIR) / "constraints" / "paper-model.json";
 const fs::path kShared = VTMOTION_SHARED_DIR;
 }  // namespace
 
-TEST(ShippedModel, ReadableSmallAndTableI) {
+void expect_table(const RegionModel& m, ReferenceTable table) {
+  const auto& rows = reference_table_rows(table);
+  ASSERT_EQ(m.joints.size(), rows.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    EXPECT_EQ(m.joints[k].joint, rows[k].joint);
+    EXPECT_EQ(m.joints[k].refs, rows[k].refs) << rows[k].joint;
+    EXPECT_LE(m.joints[k].total(), m.provenance.frames) << rows[k].joint;
+  }
+  EXPECT_EQ(model_reference_table(m), table);
+  EXPECT_EQ(m.reference_table, to_string(table));
+}
+
+TEST(ShippedModel, ReadableSmallAndConditioned) {
   ASSERT_TRUE(fs::exists(kShippedModel)) << kShippedModel;
   EXPECT_LT(fs::file_size(kShippedModel), 1u << 20);
   const RegionModel m = read_region_model(kShippedModel);
   EXPECT_EQ(m.bin_deg(), 2.0);
-  EXPECT_EQ(m.calibration, kRestCalibrationName);  // check and plot --overlay then calibrate too
-  const auto& table = paper_reference_table();
-  ASSERT_EQ(m.joints.size(), table.size());
-  for (std::size_t k = 0; k < table.size(); ++k) {
-    EXPECT_EQ(m.joints[k].joint, table[k].joint);
-    EXPECT_EQ(m.joints[k].refs, table[k].refs) << table[k].joint;
-    // Undefined angles (omega with collinear references away from the poles) are not counted: only
-    // the toes have any (a straight knee makes LeftUpLeg, LeftLeg, LeftFoot collinear).
-    EXPECT_LE(m.joints[k].total(), m.provenance.frames) << table[k].joint;
-    EXPECT_GT(m.joints[k].total(), m.provenance.frames * 99 / 100) << table[k].joint;
-    if (table[k].joint.find("ToeBase") == std::string::npos) {
-      EXPECT_EQ(m.joints[k].total(), m.provenance.frames) << table[k].joint;
-    }
-  }
+  EXPECT_EQ(m.calibration, kRestBoneCalibrationName);  // check and plot --overlay then calibrate too
+  expect_table(m, ReferenceTable::conditioned);
+  // The one rule for undefined torsion leaves no frame of the training data out, except the hands' (a
+  // forearm along its clavicle): the frames are well conditioned.
+  // (measured: all but 233 Head frames and 6 or fewer of the Neck, RightArm and hands, of 70,142).
+  for (const auto& h : m.joints) EXPECT_GT(h.total(), m.provenance.frames * 995 / 1000) << h.joint;
   EXPECT_GT(m.provenance.frames, 50000u);
   EXPECT_EQ(m.provenance.files_failed, 0u);
   EXPECT_EQ(default_model_path(fs::path(VTMOTION_SOURCE_DIR) / "build" / "vtmotion").value_or(""), kShippedModel)
       << "(unless VTMOTION_MODEL is set)";
 }
 
-TEST(ShippedModel, RebuildsFromSharedData) {
-  if (!fs::exists(kShared / "data" / "cmu-mb")) GTEST_SKIP() << "shared data not found at " << kShared;
-  ASSERT_TRUE(fs::exists(kShippedModel));
-  const RegionModel shipped = read_region_model(kShippedModel);
-  // The command of constraints/README.md: vtmotion learn <shared>/data/cmu-mb <shared>/data/cmu-asfamc
+TEST(ShippedModel, PaperModelFollowsTableI) {
+  ASSERT_TRUE(fs::exists(kPaperModel)) << kPaperModel;
+  EXPECT_LT(fs::file_size(kPaperModel), 1u << 20);
+  const RegionModel m = read_region_model(kPaperModel);
+  EXPECT_EQ(m.calibration, kRestCalibrationName);
+  expect_table(m, ReferenceTable::paper);
+  // Table I's nearly collinear Hips-Spine-Spine1 frame: the rule leaves out several percent of the
+  // Arms', UpLegs' and Neck's frames (below kUndefinedFrameDeg).
+  for (const char* j : {"LeftArm", "LeftUpLeg", "Neck"}) {
+    const JointHistogram* h = m.find(j);
+    ASSERT_NE(h, nullptr);
+    EXPECT_LT(h->total(), m.provenance.frames * 99 / 100) << j;
+    EXPECT_GT(h->total(), m.provenance.frames * 90 / 100) << j;
+  }
+  EXPECT_EQ(default_model_path(fs::path(VTMOTION_SOURCE_DIR) / "build" / "vtmotion", ReferenceTable::paper).value_or(""),
+            kPaperModel);
+}
+
+void expect_rebuilds(const fs::path& shipped_path, ReferenceTable table) {
+  ASSERT_TRUE(fs::exists(shipped_path));
+  const RegionModel shipped = read_region_model(shipped_path);
+  // The commands of constraints/README.md: vtmotion learn <shared>/data/cmu-mb <shared>/data/cmu-asfamc [--table paper]
   const auto inputs = collect_motion_inputs({(kShared / "data" / "cmu-mb").string(), (kShared / "data" / "cmu-asfamc").string()});
-  const LearnResult rebuilt = learn_regions(inputs, {});
+  LearnOptions o;
+  o.table = table;
+  const LearnResult rebuilt = learn_regions(inputs, o);
   EXPECT_EQ(rebuilt.model.provenance.frames, shipped.provenance.frames);
   EXPECT_EQ(rebuilt.model.provenance.files, shipped.provenance.files);
   EXPECT_EQ(rebuilt.model.provenance.files_failed, shipped.provenance.files_failed);
   EXPECT_EQ(rebuilt.model.profile, shipped.profile);
   EXPECT_EQ(rebuilt.model.calibration, shipped.calibration);
+  EXPECT_EQ(rebuilt.model.reference_table, shipped.reference_table);
   ASSERT_EQ(rebuilt.model.joints.size(), shipped.joints.size());
   for (std::size_t k = 0; k < shipped.joints.size(); ++k) {
     EXPECT_EQ(rebuilt.model.joints[k].joint, shipped.joints[k].joint);
@@ -63,6 +89,12 @@ TEST(ShippedModel, RebuildsFromSharedData) {
   }
   EXPECT_EQ(rebuilt.model.tolerance_fit.subjects, shipped.tolerance_fit.subjects);
   EXPECT_EQ(rebuilt.model.tolerance_fit.method, shipped.tolerance_fit.method);
+}
+
+TEST(ShippedModel, RebuildsFromSharedData) {
+  if (!fs::exists(kShared / "data" / "cmu-mb")) GTEST_SKIP() << "shared data not found at " << kShared;
+  expect_rebuilds(kShippedModel, ReferenceTable::conditioned);
+  expect_rebuilds(kPaperModel, ReferenceTable::paper);
 }
 
 TEST(ShippedModel, HasTolerancesFittedOnEveryPerson) {

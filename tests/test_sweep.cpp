@@ -27,7 +27,8 @@ using namespace vtmotion;
 
 namespace {
 
-const fs::path kShippedModel = fs::path(VTMOTION_SOURCE_DIR) / "constraints" / "default-model.json";
+// The paper's Section V, in the paper's Table I frames (the README's sweep runs with --table paper).
+const fs::path kShippedModel = fs::path(VTMOTION_SOURCE_DIR) / "constraints" / "paper-model.json";
 
 const RegionModel& shipped() {
   static const RegionModel m = read_region_model(kShippedModel);
@@ -201,7 +202,7 @@ TEST(Sweep, ReadmeFigureMeasuredLabelledAndOtherJointsKept) {
 
   // Angles of every analysed joint whose quadruple does not move are unchanged; RightHand's move.
   const HumanoidMapping mapping = map_humanoid(m.skeleton);
-  const std::vector<ReferenceJoints> refs = analysed_joints(m.skeleton, mapping);
+  const std::vector<ReferenceJoints> refs = analysed_joints(m.skeleton, mapping, ReferenceTable::paper);
   const MotionAngles before = motion_angles(m.skeleton, m.motion, refs, FrameRange{1, 2, 1});
   const MotionAngles after = motion_angles(w.skeleton, w.motion, refs);
   const std::vector<std::string> labels = joint_labels(m.skeleton, &mapping);
@@ -327,15 +328,20 @@ TEST(Sweep, RefusalsSayWhy) {
   r.steps = 1;
   refused(r, "steps must be between 2", true);
 
-  // A profile whose RightForeArm references include a joint that turns with RightArm: not sweepable.
-  const RigProfile* cmu = find_builtin_profile("cmu-mb");
-  ASSERT_NE(cmu, nullptr);
-  RigProfile p = *cmu;
-  p.name = "odd";
-  p.reference_overrides.push_back({"RightForeArm", {"RightArm", "RightHand", "Spine"}});
+  // A model whose RightForeArm references include a joint that turns with RightArm: not sweepable. (A
+  // profile override cannot do this any more: a model joint is measured with the model's own references.)
+  RegionModel odd = shipped();
+  for (auto& h : odd.joints)
+    if (h.joint == "RightForeArm") h.refs = {"RightArm", "RightHand", "Spine"};
   r = readme_request();
-  r.profile = &p;
-  refused(r, "its reference RightHand turns with RightArm", false);
+  try {
+    sweep_joint(m, odd, r);
+    ADD_FAILURE() << "not refused: a reference that turns with the parent";
+  } catch (const SweepRequestError& e) {
+    EXPECT_NE(std::string(e.what()).find("its reference RightHand turns with RightArm"), std::string::npos) << e.what();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("its reference RightHand turns with RightArm"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SweepDrawing, HeatmapMarkersAndFilmstripColumnLabels) {
@@ -390,7 +396,7 @@ class SweepCli : public vtmotion::test::CliTest {};
 TEST_F(SweepCli, WritesFilesAndASummaryThatCheckAgreesWith) {
   const fs::path in = testing_data::data_file("cmu-mb/02_04.bvh");
   const fs::path out = dir_ / "out";
-  const auto r = run("sweep --pose " + q(in) + ":1 --joint RightForeArm --to 80,120 --steps 6 -o " + q(out) + " --json");
+  const auto r = run("sweep --pose " + q(in) + ":1 --joint RightForeArm --to 80,120 --steps 6 -o " + q(out) + " --table paper --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j, nlohmann::json::parse(read_text_file(out / "summary.json")));
@@ -432,7 +438,7 @@ TEST_F(SweepCli, WritesFilesAndASummaryThatCheckAgreesWith) {
   for (int s = 0; s < 6; ++s) EXPECT_EQ(j["steps"][s]["label"] == "outside", outside.count(s) == 1) << "step " << s + 1;
   EXPECT_EQ(outside, (std::set<int>{2, 3}));
   // The table form names the convention and the steps.
-  const auto t = run("sweep --pose " + q(in) + ":1 --joint RightForeArm --to 80,120 -o " + q(dir_ / "t"));
+  const auto t = run("sweep --pose " + q(in) + ":1 --joint RightForeArm --to 80,120 --table paper -o " + q(dir_ / "t"));
   ASSERT_EQ(t.status, 0) << t.err;
   EXPECT_NE(t.out.find("numbers: calibrated (rest-pose-1)"), std::string::npos) << t.out;
   EXPECT_NE(t.out.find("outside"), std::string::npos);

@@ -178,7 +178,10 @@ TEST(VectorTorsion, RoundTripOnCmuMotion) {
   int built = 0;
   for (int f = 0; f < m.motion.frame_count; ++f) {
     const V* xf = x.data() + static_cast<size_t>(f) * n;
-    frame_angles(refs, xf, zeta.data(), omega.data());
+    // The exact inverse of the checked forward map (frame_angles would also apply the undefined-torsion
+    // rule of kUndefinedFrameDeg, which a round trip of the maths does not need).
+    for (std::size_t k = 0; k < refs.size(); ++k)
+      vector_torsion_checked(xf[refs[k].refs[2]], xf[refs[k].refs[1]], xf[refs[k].refs[0]], xf[refs[k].joint], zeta[k], omega[k]);
     for (int j = 0; j < n; ++j) {
       const int k = ref_of[j];
       if (k >= 0 && refs[k].buildable) {
@@ -216,7 +219,12 @@ TEST(VectorTorsion, RoundTripOnCmuMotion) {
       const double w = a.omega(f, static_cast<int>(k));
       if (f == 0 && std::isnan(w)) {
         ++nan_t_pose;
-        EXPECT_NEAR(a.zeta(f, static_cast<int>(k)), 180.0, 1e-6);
+        // On its axis, or a frame within kUndefinedFrameDeg of collinear (a straight T-pose arm).
+        const auto& r = refs[k].refs;
+        const V* x0 = x.data();
+        EXPECT_TRUE(std::abs(a.zeta(f, static_cast<int>(k)) - 180.0) < 1e-6 ||
+                    frame_angle_deg(x0[r[2]], x0[r[1]], x0[r[0]]) < kUndefinedFrameDeg)
+            << sk.joint(refs[k].joint).name;
         continue;
       }
       ASSERT_TRUE(std::isfinite(w)) << f << " " << sk.joint(refs[k].joint).name;
@@ -232,7 +240,7 @@ TEST(VectorTorsion, LeftRightTwinsRoughlyMirrored) {
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
   const MotionFile m = read_bvh(path);
   const HumanoidMapping map = map_humanoid(m.skeleton);
-  const auto refs = canonical_reference_joints(m.skeleton, map);
+  const auto refs = canonical_reference_joints(m.skeleton, map, ReferenceTable::paper);
   const MotionAngles a = motion_angles(m.skeleton, m.motion, refs, {1, -1, 1});  // skip the T-pose frame 0
   auto index = [&](const std::string& c) {
     for (size_t k = 0; k < refs.size(); ++k)
@@ -282,7 +290,7 @@ TEST(VectorTorsion, AsfAndMotionBuilderAgreeWhereTheirPositionsDo) {
   const HumanoidMapping ma = map_humanoid(a.skeleton), mb = map_humanoid(b.skeleton);
   ASSERT_EQ(ma.profile, "cmu-asf");
   ASSERT_EQ(mb.profile, "cmu-mb");
-  const auto ra = canonical_reference_joints(a.skeleton, ma), rb = canonical_reference_joints(b.skeleton, mb);
+  const auto ra = canonical_reference_joints(a.skeleton, ma, ReferenceTable::paper), rb = canonical_reference_joints(b.skeleton, mb, ReferenceTable::paper);
   ASSERT_EQ(ra.size(), 18u);
   ASSERT_EQ(rb.size(), 18u);
   const int frames = std::min(a.motion.frame_count, b.motion.frame_count - 1);

@@ -41,7 +41,8 @@ struct JointCheck {
   std::string rig_joint;  // the motion's own joint name
   int frames = 0;         // frames checked (all frames of the motion)
   int outside_frames = 0;
-  int undefined_frames = 0;  // angles undefined (NaN): counted neither inside nor outside
+  int undefined_frames = 0;  // zeta undefined (a zero-length bone): counted neither inside nor outside
+  int zeta_only_frames = 0;  // omega undefined (vector_torsion.hpp's kUndefinedFrameDeg): judged on zeta alone
   double outside_share = 0;  // outside_frames / frames
   double max_distance_deg = 0;
   std::vector<WorstFrame> worst;  // largest distances first, at most CheckOptions::worst
@@ -55,6 +56,11 @@ struct CheckResult {
   int frames_outside = 0;             // frames with at least one checked joint outside
   double whole_body_outside_share = 0;
   std::vector<std::string> not_checked;  // model joints the motion lacks (or with other references)
+  std::vector<std::string> not_checked_reasons;  // one per not_checked entry
+  // Of the paper's 18 joints in the model, how many were checked; when fewer than all, the whole-body
+  // share covers only those and is partial (a plain figure would claim more than was measured).
+  int paper_joints_in_model = 0, paper_joints_checked = 0;
+  bool partial() const { return paper_joints_checked < paper_joints_in_model; }
   std::string calibration;  // how the angles were calibrated, for people ("rest pose, 10 of 18 joints")
 };
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,7 +52,22 @@ struct ModelJoint {
   std::array<std::string, 3> ref_names;
   ReferenceJoints refs;  // indices into the skeleton
 };
-std::vector<ModelJoint> model_joints(const Skeleton& skeleton, const HumanoidMapping& mapping, bool all_joints);
+std::vector<ModelJoint> model_joints(const Skeleton& skeleton, const HumanoidMapping& mapping, bool all_joints,
+                                     ReferenceTable table = ReferenceTable::conditioned);
+// The joints of a model on a mapped skeleton, each with the model's own references (a model says which
+// reference table it was learned with through the references it stores), in model order: what check,
+// score, the sampler, the solver's penalty and the viewer judge. A model joint is left out (appended to
+// `missing` with the reason) when the skeleton lacks it or one of its references (names as joint_labels
+// gives them), when two of them coincide, or when the joint has zero length or is a root.
+struct MissingJoint {
+  std::string joint;
+  std::string reason;  // "no joint maps to Head", "its reference Neck is not on this rig", ...
+};
+std::vector<ModelJoint> model_joints_of(const Skeleton& skeleton, const HumanoidMapping& mapping, const RegionModel& model,
+                                        std::vector<MissingJoint>* missing = nullptr);
+// The table a model's references follow: the one whose rows equal the model's paper joints (nullopt when
+// the model follows neither, e.g. a profile's overrides).
+std::optional<ReferenceTable> model_reference_table(const RegionModel& model);
 
 // Adds every frame of a motion to the model (joints added as needed), with the angles calibrated when
 // the model's calibration says so (on a rig whose rest pose is not standing, uncalibrated). Returns the
@@ -59,7 +75,7 @@ std::vector<ModelJoint> model_joints(const Skeleton& skeleton, const HumanoidMap
 // Throws Error when the mapping yields no analysed joint (not a humanoid the profiles know) or when a
 // joint's references differ from those already in the model; the model is then unchanged.
 std::uint64_t add_motion_to_model(RegionModel& model, const MotionFile& motion, const HumanoidMapping& mapping,
-                                  bool all_joints = false);
+                                  bool all_joints = false, ReferenceTable table = ReferenceTable::conditioned);
 
 struct LearnFileReport {
   std::string input;    // the motion's path
@@ -75,6 +91,7 @@ struct LearnOptions {
   int threads = 0;                     // 0 = all cores (std::thread::hardware_concurrency)
   const RigProfile* profile = nullptr; // force a profile; nullptr = the best built-in per file
   bool all_joints = false;             // see analysed_joints (keep false for models shared across rigs)
+  ReferenceTable table = ReferenceTable::conditioned;  // the frames the angles are measured in
   // Learn calibrated angles (rest_calibration.hpp; the model's calibration is set to
   // kRestCalibrationName). false: Table I's frames as they are, the paper's raw angles.
   bool rest_calibration = true;

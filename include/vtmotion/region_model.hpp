@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "vtmotion/error.hpp"
+#include "vtmotion/vector_torsion.hpp"
 
 namespace vtmotion {
 
@@ -56,7 +57,8 @@ class RegionModel {
  public:
   // Version 2 adds per-joint tolerances ("tolerance") and the model's "tolerance_fit"; models without
   // tolerances are still written as version 1, and both versions are read.
-  static constexpr int kFormatVersion = 2;
+  // 3: the model names its reference table ("reference_table"); 2: tolerances; 1: counts alone.
+  static constexpr int kFormatVersion = 3;
   explicit RegionModel(double bin_deg = 2.0);
 
   double bin_deg() const { return bin_deg_; }
@@ -70,6 +72,10 @@ class RegionModel {
   bool add(JointHistogram& h, double zeta_deg, double omega_deg) const;
 
   std::string profile;  // rig profile the joint names came from
+  // The reference table the joints' frames follow ("conditioned" or "paper", vector_torsion.hpp), for
+  // people; what check and the others measure is each joint's own `refs`. "" in models of versions 1 and
+  // 2, which all follow the paper's Table I.
+  std::string reference_table;
   // How the angles were measured: "" = Table I frames as they are (the paper), or kRestCalibrationName
   // (rest_calibration.hpp): trunk frames rotated onto the canonical rig's. check and plot --overlay
   // measure a motion the way its model was learned.
@@ -122,10 +128,12 @@ double angular_distance_deg(double zeta1_deg, double omega1_deg, double zeta2_de
 // error names it), else the first existing of <exe dir>/../constraints/default-model.json,
 // <exe dir>/constraints/default-model.json, <exe dir>/../share/vtmotion/default-model.json and the
 // source tree's constraints/default-model.json (compile definition). `executable` defaults to
-// /proc/self/exe. nullopt when none exists.
-std::optional<std::filesystem::path> default_model_path(const std::filesystem::path& executable = {});
+// /proc/self/exe. nullopt when none exists. For the paper's Table I (ReferenceTable::paper) the same
+// places hold paper-model.json, the shipped model learned in Table I's frames ($VTMOTION_MODEL is not used).
+std::optional<std::filesystem::path> default_model_path(const std::filesystem::path& executable = {},
+                                                        ReferenceTable table = ReferenceTable::conditioned);
 // read_region_model(default_model_path()); throws Error naming the places searched when there is none.
-RegionModel read_default_model();
+RegionModel read_default_model(ReferenceTable table = ReferenceTable::conditioned);
 
 // JSON file format (documented in constraints/README.md). Throws ParseError on bad files.
 void write_region_model(const RegionModel& model, const std::filesystem::path& path);
@@ -145,13 +153,14 @@ class FeasibleRegion {
   FeasibleRegion() = default;
   // The core (highest-density cells) of h's counts, widened by h.tolerance when options.tolerance.
   FeasibleRegion(const JointHistogram& h, const RegionModel& model, const FeasibleRegionOptions& options = {});
-  // Whether the cell holding (zeta, omega) is inside. A NaN omega (undefined on the axis) with zeta in
-  // the first or last row is taken as that pole (inside when any cell of the row is); other NaN: false.
+  // Whether the cell holding (zeta, omega) is inside. A NaN omega (undefined: on the axis, or a frame
+  // below kUndefinedFrameDeg) is judged on zeta alone: inside when any cell of zeta's row is.
   bool contains(double zeta_deg, double omega_deg) const;
   // Angular distance (degrees, on the sphere) from the direction (zeta, omega) to the nearest
   // inside cell; 0 when inside.
   // Precisely: max(0, min over inside cells of the great-circle angle to the cell centre - bin/2);
-  // +infinity when the region is empty; NaN for NaN input (NaN omega in a pole row: as in contains()).
+  // +infinity when the region is empty; NaN for a NaN zeta. A NaN omega is judged on zeta alone: the
+  // distance along the meridian to the nearest row holding an inside cell.
   double distance_outside_deg(double zeta_deg, double omega_deg) const;
   // Signed: -(distance to the nearest outside cell centre - bin/2, at least 0) inside, distance_outside_deg
   // outside. (Added for solvers; piecewise smooth, not differentiable on cell borders.)

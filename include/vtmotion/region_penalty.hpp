@@ -195,12 +195,10 @@ struct RegionPenaltyOptions {
   double softness_deg = 1.0;
   // The term fades out smoothly as the references become collinear: weight 0 below fade_begin_deg,
   // 1 above fade_end_deg, smootherstep in between, on the angle asin(frame_sine) between b1 and b2.
-  // Low defaults because Table I's references are often nearly collinear: measured on all of
-  // shared/data/cmu-mb, the angle of (Hips, Spine, Spine1), the frame of Neck, LeftArm, RightArm,
-  // LeftUpLeg and RightUpLeg, has median 6.4 deg and 1st percentile 1.2 deg; with a straight knee the
-  // toes' frame is below 1e-4 deg in 4% of the frames. The frame's sensitivity grows as 1 / frame_sine.
-  double fade_begin_deg = 0.5;
-  double fade_end_deg = 2.0;
+  // The defaults follow the one rule for undefined torsion (vector_torsion.hpp, kUndefinedFrameDeg):
+  // full weight wherever check judges omega, nothing where the frame is at half of that angle.
+  double fade_begin_deg = 0.5 * kUndefinedFrameDeg;
+  double fade_end_deg = kUndefinedFrameDeg;
   // For models learned with rest calibration (RegionModel::calibration), the joint's RestCalibration:
   // canonical_from_rig[k] rotates the bone direction before the field is read (calibrated[k]), or
   // zeta_shift_deg[k] moves it along its meridian, zeta -> clamp(zeta + shift, 0, 180), omega kept

@@ -38,6 +38,15 @@ namespace vtmotion {
 
 // The value of RegionModel::calibration for models learned with this calibration.
 inline constexpr std::string_view kRestCalibrationName = "rest-pose-1";
+// The same, and the rest bones of the hip joints (LeftUpLeg, RightUpLeg: Hips to the hip joint) turned
+// onto the canonical rig's after their frames are: the pelvis is one rigid body in every rig, so its shape
+// (where a rig puts its Hips joint between the hip joints) is the rig's geometry, never a posture, and a
+// retarget keeps it. Every other bone is posture, which a retarget copies as a direction; aligning those
+// too was measured to break the verdict of direction-exact copies (docs/notes/reference-table.md).
+// The default of models learned in the conditioned table.
+inline constexpr std::string_view kRestBoneCalibrationName = "rest-pose-2";
+// Whether `name` is one of the two (models of raw angles have "").
+bool is_rest_calibration(std::string_view name);
 inline constexpr double kMinRestFrameDeg = 10.0;
 
 // world_from_body at rest: columns left (RightUpLeg -> LeftUpLeg made perpendicular to up), up (mid
@@ -77,13 +86,16 @@ struct RestCalibration {
   void apply(std::size_t k, double& zeta_deg, double& omega_deg) const;
 };
 // From a standing posture given as the world positions of every joint.
+// `method`: kRestCalibrationName or kRestBoneCalibrationName.
 RestCalibration posture_calibration(const std::vector<Eigen::Vector3d>& positions, const HumanoidMapping& mapping,
-                                    const std::vector<ReferenceJoints>& refs);
+                                    const std::vector<ReferenceJoints>& refs,
+                                    std::string_view method = kRestCalibrationName);
 // From the rest pose when it is standing, else (rigs whose rest pose is not a posture: CC_Base, Bandai
 // Namco) from frame 0 of `motion` when that is standing, which holds for motion capture that starts
 // upright but only approximately: the trunk's tilt in that frame becomes part of the calibration.
 RestCalibration rest_calibration(const Skeleton& skeleton, const HumanoidMapping& mapping,
-                                 const std::vector<ReferenceJoints>& refs, const Motion* motion = nullptr);
+                                 const std::vector<ReferenceJoints>& refs, const Motion* motion = nullptr,
+                                 std::string_view method = kRestCalibrationName);
 
 // Applies a calibration to every row of `angles` (whose refs must be the ones it was made for).
 void apply_rest_calibration(const RestCalibration& calibration, MotionAngles& angles);

@@ -170,7 +170,7 @@ struct SampleOptions {
   const ChannelBox* box = nullptr;  // method box: the ranges (required)
   // Rounds of placing the drawn angles again from the references the channels reached (rigs that carry
   // placed joints rigidly); 0 = fit once.
-  int fit_rounds = 4;
+  int fit_rounds = 8;
   // Cells are drawn with probability proportional to smoothed count^density_power: 1 is the learned density
   // (DOMAIN 5); 2 or 3 keeps draws nearer the most common angles (more typical, less diverse postures).
   double density_power = 1.0;
@@ -292,6 +292,7 @@ class PostureSampler {
   std::vector<Eigen::Vector3d> reference_;       // reference posture positions
   std::vector<double> reference_channels_;       // channels of the reference posture (rest: zeros, or frame 0)
   std::vector<char> placed_;                     // per skeleton joint: a landmark the sampler places
+  std::vector<int> anchor_;                      // per skeleton joint: itself, or for a zero-length joint its parent's anchor
   PoseFitPlan plan_;
   CapsuleBody capsules_;
   std::vector<int> foot_points_;  // skeleton joints at and below the ankles

@@ -33,6 +33,7 @@ struct ValidationOptions {
   double bin_deg = 2.0;
   FeasibleRegionOptions region;
   int threads = 0;  // learning threads, 0 = all cores
+  ReferenceTable table = ReferenceTable::conditioned;  // the frames learned and checked
 };
 
 struct JointValidation {
@@ -97,6 +98,7 @@ struct CrossValidationOptions {
   std::uint64_t seed = 1;
   std::vector<MotionInput> extra;    // other motions checked against the all-subject model (e.g. Xia)
   int sine_stride = 4;               // every n-th frame for the frame-sine statistics
+  ReferenceTable table = ReferenceTable::conditioned;  // the frames learned and checked
 };
 
 struct InsideTally {

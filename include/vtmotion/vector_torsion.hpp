@@ -3,7 +3,9 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "vtmotion/humanoid.hpp"
@@ -74,27 +76,64 @@ void frame_angles(const std::vector<ReferenceJoints>& refs, const Eigen::Vector3
 // or the segment r1 - r2 has zero length.
 inline constexpr double kDegenerateSine = 1e-9;
 
+// The one rule for undefined torsion (every user of a reference frame goes through frame_defined()):
+// a frame whose b1 = x(r2) - x(r3) and b2 = x(r1) - x(r2) are within kUndefinedFrameDeg of collinear
+// has no defined azimuth, so omega is not judged there. What that means for each user:
+//  - angles, learn: omega is NaN (learn leaves the frame out of that joint's histogram);
+//  - check, score's outside share, the viewer: the joint is judged on zeta alone (inside when some
+//    cell of its zeta row is, else its distance to the nearest such row), and counted as undefined;
+//  - the solver's penalty: full weight at or above kUndefinedFrameDeg, fading smoothly to 0 at half of it;
+//  - the sampler: a posture whose frame is undefined is redrawn.
+// 2 degrees: a 1-degree error in a reference direction then moves omega by at most about 30 degrees.
+inline constexpr double kUndefinedFrameDeg = 2.0;
+// Whether the frame of (r3, r2, r1) is defined by the rule above.
+bool frame_defined(const Eigen::Vector3d& x_r3, const Eigen::Vector3d& x_r2, const Eigen::Vector3d& x_r1);
+// The frame angle (degrees, in [0, 90]) between b1 and b2 taken as lines; NaN for a zero-length segment.
+double frame_angle_deg(const Eigen::Vector3d& x_r3, const Eigen::Vector3d& x_r2, const Eigen::Vector3d& x_r1);
+
 // vector_torsion_deg with the degenerate cases above reported as NaN (never a division by zero).
 void vector_torsion_checked(const Eigen::Vector3d& x_r3, const Eigen::Vector3d& x_r2, const Eigen::Vector3d& x_r1,
                             const Eigen::Vector3d& x_v, double& zeta_deg, double& omega_deg);
 
-// The paper's Table I in canonical names, in paper_joint_order(): joint -> (r1, r2, r3).
+// The reference tables, in canonical names, rows in paper_joint_order(): joint -> (r1, r2, r3).
+//  - paper: the paper's Table I as printed.
+//  - conditioned (the default): Table I with r3 replaced wherever Table I's frame (r3, r2, r1) is nearly
+//    collinear or leaves the segment that carries the bone; r1 and r2 are Table I's for every joint, so
+//    zeta is the paper's everywhere and only the azimuth reference of omega differs. Rows (changed r3):
+//      Head (Neck, Spine1, RightArm)          Neck (Spine1, Spine, RightArm)
+//      Spine (Hips, RightUpLeg, LeftUpLeg)    LeftArm (Spine1, Spine, LeftUpLeg)
+//      RightArm (Spine1, Spine, LeftArm)      LeftUpLeg (Hips, Spine, RightUpLeg), RightUpLeg mirrored
+//      LeftLeg (LeftUpLeg, Hips, RightUpLeg), RightLeg mirrored
+//      LeftFoot (LeftLeg, LeftUpLeg, RightUpLeg), RightFoot mirrored
+//      LeftToeBase (LeftFoot, LeftLeg, RightUpLeg), RightToeBase mirrored
+//    Spine1, the forearms and the hands keep Table I. docs/notes/reference-table.md gives the measured
+//    reasons (frame sines, subject spread, rig invariance).
+// A reference may name alternatives, "LowerBack|Hips": the first the rig maps (a rig's own joint where
+// it has one, the paper's landmark where it has not; both at one point on the CMU rigs).
+enum class ReferenceTable : unsigned char { conditioned, paper };
+std::optional<int> resolve_reference(const HumanoidMapping& mapping, std::string_view name);
+std::optional<ReferenceTable> parse_reference_table(std::string_view text);
+std::string_view to_string(ReferenceTable table);
 struct CanonicalReferences {
   std::string joint;
   std::array<std::string, 3> refs;
 };
+const std::vector<CanonicalReferences>& reference_table_rows(ReferenceTable table);
+// The paper's Table I (reference_table_rows(ReferenceTable::paper)).
 const std::vector<CanonicalReferences>& paper_reference_table();
 
-// The paper's Table I mapped onto a rig through its canonical names, so a model learned on CMU
+// A reference table mapped onto a rig through its canonical names, so a model learned on CMU
 // applies to another rig: one entry per paper joint that is mapped, non-zero-length and whose three
 // references are mapped (paper order). Profile overrides (mapping.rig->reference_overrides) replace
-// Table I rows. E.g. CC_Base's Spine (CC_Base_Spine01) gets Hips, RightUpLeg, RightLeg
-// (CC_Base_Hip, CC_Base_R_Thigh, CC_Base_R_Calf) although the rig has more spine joints.
-std::vector<ReferenceJoints> canonical_reference_joints(const Skeleton& skeleton, const HumanoidMapping& mapping);
+// rows. E.g. CC_Base's Spine (CC_Base_Spine01) gets Hips, RightUpLeg, LeftUpLeg
+// (CC_Base_Hip, CC_Base_R_Thigh, CC_Base_L_Thigh) although the rig has more spine joints.
+std::vector<ReferenceJoints> canonical_reference_joints(const Skeleton& skeleton, const HumanoidMapping& mapping,
+                                                        ReferenceTable table = ReferenceTable::conditioned);
 
 // What reports and models analyse: canonical_reference_joints() for the paper joints (paper order)
 // followed by reference_joints() (the rule) for every other analysed joint, in skeleton order.
-std::vector<ReferenceJoints> analysed_joints(const Skeleton& skeleton, const HumanoidMapping& mapping);
+std::vector<ReferenceJoints> analysed_joints(const Skeleton& skeleton, const HumanoidMapping& mapping,
+                                             ReferenceTable table = ReferenceTable::conditioned);
 
 // Reorders a reference table: mapped paper joints first in paper order, then the rest in skeleton order.
 void sort_paper_first(std::vector<ReferenceJoints>& refs, const HumanoidMapping& mapping);

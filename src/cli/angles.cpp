@@ -37,7 +37,9 @@ int run_angles(const Options& o) {
   if (!o.frames.empty()) range = frame_range_argument(o.frames, true);
   MotionAngles a = motion_angles(sk, m.motion, refs, range, 2);
   if (o.calibrated) {
-    const RestCalibration c = rest_calibration(sk, mapping, refs, &m.motion);
+    // The calibration the shipped model of this table uses.
+    const RestCalibration c = rest_calibration(sk, mapping, refs, &m.motion,
+                                               o.table == "paper" ? kRestCalibrationName : kRestBoneCalibrationName);
     if (!c.standing) throw Error("--calibrated: " + c.reason);
     apply_rest_calibration(c, a);
   }
@@ -74,7 +76,7 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("-o,--output", o->output, "output CSV (default: standard output)");
   app.add_option("--frames", o->frames, "frame range A:B or A:B:STEP (0-based, half-open)");
   app.add_option("--profile", o->profile, "rig profile: built-in name or JSON file (default: detected)");
-  add_table_option(app, o->table, "reference table: rule (default), canonical or analysed (see `vtmotion refs --help`)");
+  add_table_option(app, o->table, "reference table: rule (default), canonical, paper or analysed (see `vtmotion refs --help`)");
   app.add_flag("--canonical", o->canonical, "name joints by their canonical humanoid names where mapped");
   app.add_flag("--calibrated", o->calibrated,
                "the angles as models learned with rest calibration see them (trunk frames mapped onto the canonical "

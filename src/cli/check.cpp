@@ -19,6 +19,7 @@ constexpr int kExitOutside = 3;
 struct CheckArgs {
   std::vector<std::string> inputs;
   std::string model;
+  std::string table;
   bool json = false;
   bool fail_outside = false;
   int worst = 5;
@@ -31,7 +32,7 @@ nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::js
 
 int run_check(const CheckArgs& a) {
   std::string model_path;
-  const RegionModel model = load_model_or_default(a.model, &model_path);
+  const RegionModel model = load_model_or_default(a.model, &model_path, a.table);
   const MotionFile motion = load_motion(a.inputs);
   RigProfile storage;
   CheckOptions opt;
@@ -56,6 +57,7 @@ int run_check(const CheckArgs& a) {
       o["frames"] = jc.frames;
       o["outside_frames"] = jc.outside_frames;
       o["undefined_frames"] = jc.undefined_frames;
+      o["zeta_only_frames"] = jc.zeta_only_frames;
       o["outside_share"] = jc.outside_share;
       o["max_distance_deg"] = number_or_null(jc.max_distance_deg);
       auto& w = o["worst"] = nlohmann::json::array();
@@ -67,6 +69,10 @@ int run_check(const CheckArgs& a) {
     j["frames_outside"] = r.frames_outside;
     j["whole_body_outside_share"] = r.whole_body_outside_share;
     j["not_checked"] = r.not_checked;
+    j["not_checked_reasons"] = r.not_checked_reasons;
+    j["paper_joints_checked"] = r.paper_joints_checked;
+    j["paper_joints_in_model"] = r.paper_joints_in_model;
+    j["whole_body_partial"] = r.partial();
     std::cout << json_text(j) << "\n";
   } else {
     std::cout << fmt::format("{}: {} frames, profile {}, model {}\ncalibration: {}\n\n", motion.source, r.frames,
@@ -82,16 +88,18 @@ int run_check(const CheckArgs& a) {
       std::string worst;
       for (const auto& f : jc.worst) worst += fmt::format("{}{}: {:.1f}", worst.empty() ? "" : ", ", f.frame, f.distance_deg);
       if (jc.undefined_frames > 0) worst += fmt::format("{}({} undefined)", worst.empty() ? "" : " ", jc.undefined_frames);
+      if (jc.zeta_only_frames > 0)
+        worst += fmt::format("{}({} judged on zeta alone: torsion undefined)", worst.empty() ? "" : " ", jc.zeta_only_frames);
       std::cout << fmt::format("{:<{}}  {:<{}}  {:>8}  {:>7.2f}%  {:>9.1f}  {}\n", jc.joint, w, jc.rig_joint, rw,
                                jc.outside_frames, 100.0 * jc.outside_share, jc.max_distance_deg, worst);
     }
-    std::cout << fmt::format("\nwhole body: {} of {} frames ({:.2f}%) have a joint outside its region\n", r.frames_outside,
-                             r.frames, 100.0 * r.whole_body_outside_share);
-    if (!r.not_checked.empty()) {
-      std::cout << "not checked (not on this rig, or other references):";
-      for (const auto& n : r.not_checked) std::cout << ' ' << n;
-      std::cout << "\n";
-    }
+    std::cout << fmt::format("\nwhole body{}: {} of {} frames ({:.2f}%) have a joint outside its region\n",
+                             r.partial() ? fmt::format(" (PARTIAL: {} of {} paper joints checked)", r.paper_joints_checked,
+                                                       r.paper_joints_in_model)
+                                         : std::string(),
+                             r.frames_outside, r.frames, 100.0 * r.whole_body_outside_share);
+    for (std::size_t i = 0; i < r.not_checked.size(); ++i)
+      std::cout << fmt::format("not checked: {} ({})\n", r.not_checked[i], r.not_checked_reasons[i]);
   }
   return a.fail_outside && any_outside ? kExitOutside : 0;
 }
@@ -105,6 +113,7 @@ void setup(CLI::App& app, Runner& run) {
   auto a = std::make_shared<CheckArgs>();
   add_motion_argument(app, "MOTION", a->inputs);
   app.add_option("--model", a->model, "region model (default: the shipped model, see constraints/README.md; env VTMOTION_MODEL)");
+  add_model_table_option(app, a->table);
   app.add_flag("--json", a->json,
                "print JSON {joints:[{joint, frames, outside_share, worst:[{frame, zeta, omega, distance_deg}]}], "
                "whole_body_outside_share}");

@@ -59,16 +59,17 @@ const RigProfile* resolve_profile(const std::string& name, RigProfile& storage) 
 }
 
 std::vector<ReferenceJoints> reference_table(const Skeleton& skeleton, const HumanoidMapping& mapping, const std::string& table) {
-  if (table == "canonical") return canonical_reference_joints(skeleton, mapping);
-  if (table == "analysed") return analysed_joints(skeleton, mapping);
-  if (table != "rule") throw Error("unknown reference table '" + table + "' (rule, canonical or analysed)");
+  if (table == "canonical") return canonical_reference_joints(skeleton, mapping, ReferenceTable::conditioned);
+  if (table == "paper") return canonical_reference_joints(skeleton, mapping, ReferenceTable::paper);
+  if (table == "analysed") return analysed_joints(skeleton, mapping, ReferenceTable::conditioned);
+  if (table != "rule") throw Error("unknown reference table '" + table + "' (rule, canonical, paper or analysed)");
   std::vector<ReferenceJoints> refs = reference_joints(skeleton, &mapping);
   sort_paper_first(refs, mapping);
   return refs;
 }
 
 CLI::Option* add_table_option(CLI::App& app, std::string& table, const std::string& help) {
-  return app.add_option("--table", table, help)->check(CLI::IsMember({"rule", "canonical", "analysed"}));
+  return app.add_option("--table", table, help)->check(CLI::IsMember({"rule", "canonical", "paper", "analysed"}));
 }
 
 MotionFile load_motion(const std::vector<std::string>& inputs) {

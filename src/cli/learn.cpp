@@ -22,6 +22,7 @@ struct LearnArgs {
   std::string shard;
   std::string profile;
   bool all_joints = false;
+  std::string table = "conditioned";
   bool raw = false;
   bool no_tolerance = false;
   ToleranceFitOptions tolerance;
@@ -59,6 +60,7 @@ int run_learn(const LearnArgs& a) {
   opt.bin_deg = a.bin;
   opt.threads = a.threads;
   opt.all_joints = a.all_joints;
+  opt.table = *parse_reference_table(a.table);
   opt.rest_calibration = !a.raw;
   opt.fit_tolerance = !a.no_tolerance;
   opt.tolerance = a.tolerance;
@@ -85,6 +87,7 @@ int run_learn(const LearnArgs& a) {
     j["files_failed"] = result.files_failed;
     j["frames"] = result.frames;
     j["calibration"] = result.model.calibration;
+    j["table"] = a.table;
     j["profile"] = result.model.profile;
     j["subjects"] = result.subjects;
     j["tolerance"] = nlohmann::json::object();
@@ -96,8 +99,8 @@ int run_learn(const LearnArgs& a) {
     for (const auto& r : result.failures) f.push_back({{"file", r.input}, {"error", r.error}});
     std::cout << json_text(j) << "\n";
   } else {
-    std::cout << fmt::format("learned {} files ({} frames), {} failed, {} joints, profile {}, calibration {}, {} -> {}\n",
-                             result.files_ok, result.frames, result.files_failed, result.model.joints.size(),
+    std::cout << fmt::format("learned {} files ({} frames), {} failed, {} joints, table {}, profile {}, calibration {}, {} -> {}\n",
+                             result.files_ok, result.frames, result.files_failed, result.model.joints.size(), a.table,
                              result.model.profile, result.model.calibration.empty() ? "none (raw)" : result.model.calibration,
                              opt.fit_tolerance ? fmt::format("tolerance fitted on {} subjects", result.subjects.size())
                                                : std::string("no tolerance"),
@@ -120,6 +123,10 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--shard", a->shard, "learn only shard K of N: files i (0-based, sorted by path) with i % N == K-1");
   app.add_option("--profile", a->profile, "rig profile name (cmu-mb, mixamo, ...) or profile JSON file (default: best built-in per file)");
   app.add_flag("--all-joints", a->all_joints, "also learn joints outside the paper's 18 (for models of one rig)");
+  app.add_option("--table", a->table,
+                 "reference frames: conditioned (default: Table I with well-conditioned frames, the same verdict on "
+                 "every rig) or paper (the paper's Table I as printed)")
+      ->check(CLI::IsMember({"conditioned", "paper"}));
   app.add_flag("--raw", a->raw,
                "learn Table I's angles as they are (the paper's), without the rest-pose calibration that lets "
                "other rigs be checked against the model");

@@ -10,6 +10,8 @@
 #include "cli/arguments.hpp"
 #include "cli/common.hpp"
 #include "cli/outputs.hpp"
+#include "cli/region_options.hpp"
+#include "vtmotion/learn.hpp"
 #include "vtmotion/rest_calibration.hpp"
 #include "vtmotion/heatmap.hpp"
 #include "vtmotion/humanoid.hpp"
@@ -23,6 +25,7 @@ namespace {
 
 struct PlotArgs {
   std::string model;
+  std::string table;
   std::string output;
   std::vector<std::string> overlay;
   std::string profile;  // of the overlay motion
@@ -80,12 +83,14 @@ Overlay overlay_angles(const std::vector<std::string>& inputs, const RegionModel
   RigProfile storage;
   const HumanoidMapping mapping = map_tested_humanoid(m, resolve_profile(profile, storage));
   const std::vector<std::string> labels = joint_labels(m.skeleton, &mapping);
-  MotionAngles a = motion_angles(m.skeleton, m.motion, analysed_joints(m.skeleton, mapping));
+  std::vector<ReferenceJoints> refs;  // the model's own references (the table it was learned with)
+  for (const ModelJoint& j : model_joints_of(m.skeleton, mapping, model)) refs.push_back(j.refs);
+  MotionAngles a = motion_angles(m.skeleton, m.motion, std::move(refs));
   Overlay o;
   if (model.calibration.empty()) {
     o.calibration = "not calibrated (the model holds the paper's raw angles)";
   } else {
-    const RestCalibration c = rest_calibration(m.skeleton, mapping, a.refs, &m.motion);
+    const RestCalibration c = rest_calibration(m.skeleton, mapping, a.refs, &m.motion, model.calibration);
     apply_rest_calibration(c, a);
     o.calibration = c.standing ? "calibrated from its " + c.source + " (" + std::to_string(c.calibrated_count()) + " of " +
                                      std::to_string(a.refs.size()) + " joints)"
@@ -104,7 +109,7 @@ Overlay overlay_angles(const std::vector<std::string>& inputs, const RegionModel
 }
 
 int run_plot(const PlotArgs& a) {
-  const RegionModel model = a.model.empty() ? read_default_model() : read_region_model(a.model);
+  const RegionModel model = load_model_or_default(a.model, nullptr, a.table);
   const std::vector<const JointHistogram*> order = plot_order(model, a.joints);
   Overlay overlay;
   if (!a.overlay.empty()) overlay = overlay_angles(a.overlay, model, a.profile);
@@ -240,6 +245,7 @@ void setup(CLI::App& app, Runner& run) {
       "feasible region's outline) and an index.html showing them in the paper's order with the feasible shares.");
   auto a = std::make_shared<PlotArgs>();
   app.add_option("MODEL", a->model, "region model JSON (default: the shipped model, or $VTMOTION_MODEL)");
+  add_model_table_option(app, a->table);
   app.add_option("-o,--output", a->output, "output folder (created; SVGs and index.html are replaced)")->required();
   app.add_option("--overlay", a->overlay, "draw this motion's (zeta, omega) trajectory on each plot (BVH, or ASF AMC)")
       ->expected(1, 2);

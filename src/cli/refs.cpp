@@ -72,7 +72,9 @@ void setup(CLI::App& app, Runner& run) {
   add_motion_argument(app, "FILE", *inputs);
   app.add_flag("--json", *json, "print JSON: a list of {joint, refs: [r1, r2, r3], buildable, canonical} (joints named as in the file; canonical is null where unmapped)");
   app.add_option("--profile", *profile, "rig profile: a built-in name (cmu-mb, cmu-asf, cmu-daz, bandai-namco, cc-base, mixamo, generic) or a JSON profile file; default: detected");
-  add_table_option(app, *table, "rule, canonical or analysed");
+  add_table_option(app, *table,
+                   "rule (the general rule of DOMAIN section 2), canonical (the default well-conditioned table the "
+                   "shipped model uses), paper (the paper's Table I) or analysed (canonical, then the rule for every other joint)");
   run = [=] { return run_refs(*inputs, *json, *profile, *table); };
 }
 Register reg("refs", setup);

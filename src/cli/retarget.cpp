@@ -25,7 +25,7 @@ namespace {
 struct RetargetArgs {
   std::vector<std::string> inputs;
   std::string output, target, scale, map, source_map, model, method = "vt", summary, frames, weights, hands = "relative",
-                                                              filmstrip, view;
+                                                              filmstrip, view, table;
   bool no_contacts = false;
   int jobs = 0;
 };
@@ -117,7 +117,7 @@ std::string view_page(const RetargetArgs& a, const MotionFile& source, const Ret
   vo.three_dir = resolve_three_dir("");
   std::optional<RegionModel> own;
   if (!model) {
-    own = load_model_or_default(a.model);
+    own = load_model_or_default(a.model, nullptr, a.table);
     model = &*own;
   }
   vo.model = model;
@@ -254,7 +254,7 @@ int run_retarget(const RetargetArgs& a) {
   std::optional<RegionModel> model;
   std::optional<RegionPenaltyModel> fields;
   const bool wants_model = a.method == "vt" || !a.model.empty() || !a.summary.empty();
-  if (wants_model) model = load_model_or_default(a.model);
+  if (wants_model) model = load_model_or_default(a.model, nullptr, a.table);
   if (a.method == "vt") fields.emplace(*model);
   // Several BVH sources with -o DIR: in parallel, a failing file reported and skipped.
   const bool asf_pair = a.inputs.size() == 2 && (a.inputs[0].ends_with(".asf") || a.inputs[1].ends_with(".asf"));
@@ -315,6 +315,7 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--map", a->map, "target rig profile: a built-in name or a mapping file (JSON, see docs/notes/retarget.md)");
   app.add_option("--source-map", a->source_map, "source rig profile: a built-in name or a mapping file");
   app.add_option("--model", a->model, "region model (default: the shipped constraints/default-model.json)");
+  add_model_table_option(app, a->table);
   app.add_option("--method", a->method, "vt (default: everything), ik (no feasibility term) or copy (rotations copied)");
   app.add_option("--summary", a->summary, "write a JSON summary (costs, contacts, outside shares, solver, speed)");
   app.add_option("--frames", a->frames, "source frames A:B, half-open, 0-based");

@@ -25,7 +25,7 @@ namespace {
 
 struct SampleArgs {
   std::vector<std::string> skeleton;
-  std::string model, method = "vt", output, summary, keep, pose, filmstrip, profile, speeds, view;
+  std::string model, table, method = "vt", output, summary, keep, pose, filmstrip, profile, speeds, view;
   std::vector<std::string> train, speed_data;
   std::string write_speeds, goals, asf_limits;
   int count = 100;
@@ -105,7 +105,7 @@ int run_sample(const SampleArgs& a) {
   opt.profile = resolve_profile(a.profile, storage);
   std::string model_path;
   std::optional<RegionModel> model;
-  if (*method == SampleMethod::vt || reject || !a.keep.empty()) model = load_model_or_default(a.model, &model_path);
+  if (*method == SampleMethod::vt || reject || !a.keep.empty()) model = load_model_or_default(a.model, &model_path, a.table);
   ChannelBox box;
   if (*method == SampleMethod::box && !a.asf_limits.empty()) {
     box = channel_box_from_asf(skeleton.skeleton, read_asf(a.asf_limits));
@@ -287,6 +287,7 @@ void setup(CLI::App& app, Runner& run) {
       ->required()
       ->expected(1, 2);
   app.add_option("--model", a->model, "region model (default: the shipped model)");
+  add_model_table_option(app, a->table);
   app.add_option("--count", a->count, "number of postures")->default_val(100)->check(CLI::Range(0, 10000000));
   app.add_option("--seed", a->seed, "random seed")->default_val(1);
   app.add_option("--method", a->method, "vt, uniform or box")->default_val("vt");

@@ -26,6 +26,7 @@ struct SweepArgs {
   int steps = 6;
   std::string output;
   std::string model;
+  std::string table;
   std::string profile;
   double mass = 0.995;
   double smoothing = 2.0;
@@ -90,7 +91,7 @@ int run_sweep(const SweepArgs& a) {
   for (const auto& n : names) refuse_output_over_inputs((dir / n).string(), inputs);
 
   std::string model_path;
-  const RegionModel model = load_model_or_default(a.model, &model_path);
+  const RegionModel model = load_model_or_default(a.model, &model_path, a.table);
   const MotionFile pose = load_motion(inputs);
   RigProfile storage;
   SweepRequest req;
@@ -230,6 +231,7 @@ void setup(CLI::App& app, Runner& run) {
       ->check(number_in(2, kMaxSweepSteps));
   app.add_option("-o,--output", a->output, "output folder (created; its files are replaced)")->required();
   app.add_option("--model", a->model, "region model (default: the shipped model, see constraints/README.md; env VTMOTION_MODEL)");
+  add_model_table_option(app, a->table);
   app.add_option("--profile", a->profile, "rig profile name or profile JSON file (default: the best built-in)");
   app.add_option("--mass", a->mass, "share of the smoothed mass a region keeps (as check)")->default_val(0.995)->check(number_in(1e-9, 1.0));
   app.add_option("--smoothing", a->smoothing, "Gaussian smoothing on the sphere, degrees (as check)")

@@ -28,6 +28,7 @@ struct Args {
   bool json = false;
   int threads = 0;
   double bin_deg = 2.0, mass = 0.995, smoothing_deg = 2.0;
+  std::string table = "conditioned";
 };
 
 int run_loso(const Args& a) {
@@ -40,6 +41,7 @@ int run_loso(const Args& a) {
   o.threads = a.threads;
   o.random_postures = a.random;
   o.seed = a.seed;
+  o.table = *parse_reference_table(a.table);
   o.extra = collect_motion_inputs(a.extra.empty() ? std::vector<std::string>{} : a.extra);
   const CrossValidationReport report = cross_validate_subjects(collect_motion_inputs(a.data), o);
   const std::string md = cross_validation_markdown(report);
@@ -83,6 +85,7 @@ int run_validate(const Args& a) {
   o.region.mass = a.mass;
   o.region.smoothing_deg = a.smoothing_deg;
   o.threads = a.threads;
+  o.table = *parse_reference_table(a.table);
   const ValidationReport report = validate_regions(train, test, o);
   // Subjects and file names are bytes: written as UTF-8 (text.hpp).
   if (!a.output.empty()) write_output(a.output, utf8_from_bytes(validation_markdown(report)));
@@ -121,6 +124,9 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--seed", a->seed, "seed of the random postures")->capture_default_str();
   app.add_option("-o,--output", a->output, "write the table as Markdown to this file");
   app.add_flag("--json", a->json, "print JSON instead of the table");
+  app.add_option("--table", a->table, "reference frames learned and checked: conditioned (default) or paper (Table I)")
+      ->check(CLI::IsMember({"conditioned", "paper"}))
+      ->capture_default_str();
   app.add_option("--threads", a->threads, "learning threads (0 = all cores)")->capture_default_str();
   app.add_option("--bin", a->bin_deg, "histogram cell size in degrees")->capture_default_str();
   app.add_option("--mass", a->mass, "share of the smoothed mass kept in a region")->capture_default_str()->check(number_in(1e-9, 1.0));

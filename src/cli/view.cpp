@@ -18,7 +18,7 @@ namespace {
 
 struct ViewArgs {
   std::vector<std::string> inputs, names;
-  std::string output, model, summary, three, title, profile;
+  std::string output, model, table, summary, three, title, profile;
   bool no_model = false, no_contacts = false;
   double near = 5.0;
 };
@@ -95,7 +95,7 @@ int run_view(const ViewArgs& a) {
   opt.detect_contacts = !a.no_contacts;
   std::optional<RegionModel> model;
   if (!a.no_model) {
-    model = load_model_or_default(a.model);
+    model = load_model_or_default(a.model, nullptr, a.table);
     opt.model = &*model;
   }
   std::optional<SummaryContacts> summary;
@@ -150,6 +150,7 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("MOTION", a->inputs, "motions: FILE.bvh, or SKELETON.asf MOTION.amc, one after the other")->required();
   app.add_option("-o,--output", a->output, "the page to write (HTML)")->required();
   app.add_option("--model", a->model, "region model for the colours (default: the shipped model; env VTMOTION_MODEL)");
+  add_model_table_option(app, a->table);
   app.add_flag("--no-model", a->no_model, "no colours, read-out or heat maps");
   app.add_option("--summary", a->summary,
                  "a retarget --summary JSON: its contacts are drawn on its output and, in its own frames, on its source "

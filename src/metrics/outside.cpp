@@ -50,18 +50,17 @@ OutsideFigures outside_figures(const MeasuredMotion& s, const MeasuredMotion& o,
                                const RegionModel& model, const FeasibleRegions& regions, const std::string& name) {
   OutsideFigures out;
   out.model = name;
-  if (!model.calibration.empty() && model.calibration != kRestCalibrationName)
+  if (!model.calibration.empty() && !is_rest_calibration(model.calibration))
     throw Error("unknown model calibration '" + model.calibration + "'");
-  const bool all = needs_all_joints(model);
-  const std::vector<ModelJoint> sj = model_joints(s.file.skeleton, s.mapping, all);
-  const std::vector<ModelJoint> oj = model_joints(o.file.skeleton, o.mapping, all);
+  const std::vector<ModelJoint> sj = model_joints_of(s.file.skeleton, s.mapping, model);
+  const std::vector<ModelJoint> oj = model_joints_of(o.file.skeleton, o.mapping, model);
   AnglePass ps, po;
   std::vector<const FeasibleRegion*> region_of;
   for (const auto& h : model.joints) {
     const FeasibleRegion* region = regions.find(h.joint);
     auto is = std::find_if(sj.begin(), sj.end(), [&](const ModelJoint& a) { return a.name == h.joint; });
     auto io = std::find_if(oj.begin(), oj.end(), [&](const ModelJoint& a) { return a.name == h.joint; });
-    if (!region || is == sj.end() || io == oj.end() || is->ref_names != h.refs || io->ref_names != h.refs) continue;
+    if (!region || is == sj.end() || io == oj.end()) continue;
     ps.joints.push_back(*is);
     po.joints.push_back(*io);
     ps.refs.push_back(is->refs);
@@ -71,9 +70,9 @@ OutsideFigures outside_figures(const MeasuredMotion& s, const MeasuredMotion& o,
   }
   out.joints = static_cast<int>(region_of.size());
   if (region_of.empty()) return out;
-  if (model.calibration == kRestCalibrationName) {
-    ps.calibration = rest_calibration(s.file.skeleton, s.mapping, ps.refs, &s.file.motion);
-    po.calibration = rest_calibration(o.file.skeleton, o.mapping, po.refs, &o.file.motion);
+  if (is_rest_calibration(model.calibration)) {
+    ps.calibration = rest_calibration(s.file.skeleton, s.mapping, ps.refs, &s.file.motion, model.calibration);
+    po.calibration = rest_calibration(o.file.skeleton, o.mapping, po.refs, &o.file.motion, model.calibration);
   }
   const std::size_t m = region_of.size();
   for (AnglePass* p : {&ps, &po}) {

@@ -81,10 +81,10 @@ struct AngleRunner {
 inline std::optional<RestCalibration> model_calibration_for(const RegionModel& model, const MotionFile& motion,
                                                const HumanoidMapping& mapping, const std::vector<ModelJoint>& joints) {
   if (model.calibration.empty()) return std::nullopt;
-  if (model.calibration != kRestCalibrationName) throw Error("unknown model calibration '" + model.calibration + "'");
+  if (!is_rest_calibration(model.calibration)) throw Error("unknown model calibration '" + model.calibration + "'");
   std::vector<ReferenceJoints> refs;
   for (const auto& a : joints) refs.push_back(a.refs);
-  return rest_calibration(motion.skeleton, mapping, refs, &motion.motion);
+  return rest_calibration(motion.skeleton, mapping, refs, &motion.motion, model.calibration);
 }
 
 }  // namespace vtmotion::detail

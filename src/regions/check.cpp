@@ -35,28 +35,32 @@ CheckResult check_motion(const MotionFile& motion, const RegionModel& model, con
                 std::to_string(sk.channel_count()));
   const HumanoidMapping mapping =
       options.humanoid_test ? map_tested_humanoid(motion, options.profile) : map_humanoid(sk, options.profile);
-  bool need_all = false;
-  for (const auto& h : model.joints) need_all = need_all || !is_paper_joint(h.joint);
-  const std::vector<ModelJoint> available = model_joints(sk, mapping, need_all);
   CheckResult result;
   result.profile = mapping.profile;
   result.frames = motion.motion.frame_count;
   std::vector<ModelJoint> matched;
   std::vector<const FeasibleRegion*> region_of;
-  for (const auto& h : model.joints) {
-    auto it = std::find_if(available.begin(), available.end(), [&](const ModelJoint& a) { return a.name == h.joint; });
-    const FeasibleRegion* region = regions.find(h.joint);
-    if (it == available.end() || it->ref_names != h.refs || !region) {
-      result.not_checked.push_back(h.joint);
+  std::vector<MissingJoint> missing;
+  std::vector<ModelJoint> available = model_joints_of(sk, mapping, model, &missing);
+  for (const auto& h : model.joints) result.paper_joints_in_model += is_paper_joint(h.joint);
+  for (ModelJoint& a : available) {
+    const FeasibleRegion* region = regions.find(a.name);
+    if (!region) {
+      missing.push_back({a.name, "the model has no region for it"});
       continue;
     }
-    matched.push_back(*it);
-    region_of.push_back(region);
+    result.paper_joints_checked += is_paper_joint(a.name);
     JointCheck jc;
-    jc.joint = h.joint;
-    jc.rig_joint = sk.joint(it->refs.joint).name;
+    jc.joint = a.name;
+    jc.rig_joint = sk.joint(a.refs.joint).name;
     jc.frames = result.frames;
     result.joints.push_back(std::move(jc));
+    matched.push_back(std::move(a));
+    region_of.push_back(region);
+  }
+  for (const auto& m : missing) {
+    result.not_checked.push_back(m.joint);
+    result.not_checked_reasons.push_back(m.reason);
   }
   if (matched.empty())
     throw Error("no joint of the model can be checked on this skeleton (profile " +
@@ -82,6 +86,7 @@ CheckResult check_motion(const MotionFile& motion, const RegionModel& model, con
       JointCheck& jc = result.joints[k];
       const double d = region_of[k]->distance_outside_deg(z, w);
       if (options.keep_trajectories) jc.trajectory.push_back({z, w});
+      if (std::isnan(w) && !std::isnan(z)) ++jc.zeta_only_frames;
       if (std::isnan(d)) {
         ++jc.undefined_frames;
       } else if (d > 0.0 || !region_of[k]->contains(z, w)) {

@@ -151,10 +151,7 @@ bool FeasibleRegion::contains(double zeta_deg, double omega_deg) const {
   if (inside_.empty() || std::isnan(zeta_deg)) return false;
   const double z = std::clamp(zeta_deg, 0.0, 180.0);
   int row = std::min(static_cast<int>(z / bin_deg_), zeta_bins_ - 1);
-  if (!std::isfinite(omega_deg)) {
-    if (row != 0 && row != zeta_bins_ - 1) return false;
-    return !inside_cols_[row].empty();
-  }
+  if (!std::isfinite(omega_deg)) return !inside_cols_[row].empty();  // undefined omega: zeta alone
   double w = std::fmod(omega_deg, 360.0);
   if (w < 0) w += 360.0;
   int col = static_cast<int>(w / bin_deg_);
@@ -201,11 +198,16 @@ double FeasibleRegion::nearest_deg(double zeta_deg, double omega_deg, bool want_
 double FeasibleRegion::distance_outside_deg(double zeta_deg, double omega_deg) const {
   if (std::isnan(zeta_deg)) return std::numeric_limits<double>::quiet_NaN();
   if (inside_count_ == 0) return std::numeric_limits<double>::infinity();
-  if (!std::isfinite(omega_deg)) {
-    const int row = std::min(static_cast<int>(std::clamp(zeta_deg, 0.0, 180.0) / bin_deg_), zeta_bins_ - 1);
-    if (row != 0 && row != zeta_bins_ - 1) return std::numeric_limits<double>::quiet_NaN();
-  }
   if (contains(zeta_deg, omega_deg)) return 0.0;
+  if (!std::isfinite(omega_deg)) {
+    // Undefined omega (the pole, or a frame below kUndefinedFrameDeg): the distance along the meridian to
+    // the nearest zeta row holding an inside cell, which is the distance at the most favourable omega.
+    const double z = std::clamp(zeta_deg, 0.0, 180.0);
+    double best = std::numeric_limits<double>::infinity();
+    for (int row = 0; row < zeta_bins_; ++row)
+      if (!inside_cols_[row].empty()) best = std::min(best, std::abs(z - (row + 0.5) * bin_deg_));
+    return std::max(0.0, best - 0.5 * bin_deg_);
+  }
   return std::max(0.0, nearest_deg(zeta_deg, omega_deg, true) - 0.5 * bin_deg_);
 }
 

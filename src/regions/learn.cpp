@@ -178,7 +178,8 @@ MotionFile load_motion_input(const MotionInput& input) {
   return read_bvh(input.motion);
 }
 
-std::vector<ModelJoint> model_joints(const Skeleton& skeleton, const HumanoidMapping& mapping, bool all_joints) {
+std::vector<ModelJoint> model_joints(const Skeleton& skeleton, const HumanoidMapping& mapping, bool all_joints,
+                                     ReferenceTable table) {
   const std::vector<std::string> labels = joint_labels(skeleton, &mapping);
   std::vector<ModelJoint> out;
   std::vector<char> taken(skeleton.joint_count(), 0);
@@ -192,15 +193,86 @@ std::vector<ModelJoint> model_joints(const Skeleton& skeleton, const HumanoidMap
     a.refs = r;
     out.push_back(std::move(a));
   };
-  for (const ReferenceJoints& r : all_joints ? analysed_joints(skeleton, mapping) : canonical_reference_joints(skeleton, mapping))
+  for (const ReferenceJoints& r :
+       all_joints ? analysed_joints(skeleton, mapping, table) : canonical_reference_joints(skeleton, mapping, table))
     push(r);
+  // The table's joints keep the table's reference names (alternatives "A|B" included), so a model names
+  // the same references whichever alternative a rig resolved.
+  for (ModelJoint& a : out)
+    for (const auto& row : reference_table_rows(table))
+      if (row.joint == a.name) {
+        a.ref_names = row.refs;
+        if (mapping.rig)
+          for (const auto& o : mapping.rig->reference_overrides)
+            if (o.joint == row.joint) a.ref_names = o.refs;
+      }
   return out;
 }
 
+std::vector<ModelJoint> model_joints_of(const Skeleton& skeleton, const HumanoidMapping& mapping, const RegionModel& model,
+                                        std::vector<MissingJoint>* missing) {
+  const std::vector<std::string> labels = joint_labels(skeleton, &mapping);
+  std::unordered_map<std::string, int> index;
+  for (int j = 0; j < skeleton.joint_count(); ++j) index.emplace(labels[static_cast<std::size_t>(j)], j);
+  const std::vector<bool> zero = zero_length_joints(skeleton);
+  auto find = [&](std::string_view name) {  // the first alternative of "A|B" on this rig
+    while (true) {
+      const std::size_t bar = name.find('|');
+      const auto it = index.find(std::string(name.substr(0, bar)));
+      if (it != index.end()) return it->second;
+      if (bar == std::string_view::npos) return -1;
+      name.remove_prefix(bar + 1);
+    }
+  };
+  auto is_ancestor = [&](int a, int j) {
+    for (int k = skeleton.parent(j); k >= 0; k = skeleton.parent(k))
+      if (k == a) return true;
+    return false;
+  };
+  std::vector<ModelJoint> out;
+  for (const JointHistogram& h : model.joints) {
+    ModelJoint a;
+    a.name = h.joint;
+    a.ref_names = h.refs;
+    a.refs.joint = find(h.joint);
+    for (int k = 0; k < 3; ++k) a.refs.refs[k] = find(h.refs[k]);
+    const auto& r = a.refs.refs;
+    const int v = a.refs.joint;
+    std::string reason;
+    if (v < 0) reason = "no joint maps to " + h.joint;
+    else if (skeleton.parent(v) < 0) reason = "it is the root here";
+    else if (zero[v]) reason = "it has zero length here";
+    for (int k = 0; k < 3 && reason.empty(); ++k)
+      if (r[k] < 0) reason = "its reference " + h.refs[k] + " is not on this rig";
+    if (reason.empty() && (r[0] == r[1] || r[1] == r[2] || r[0] == r[2] || r[0] == v || r[1] == v || r[2] == v))
+      reason = "its references coincide here";
+    if (!reason.empty()) {
+      if (missing) missing->push_back({h.joint, reason});
+      continue;
+    }
+    a.refs.buildable = is_ancestor(r[0], v) && is_ancestor(r[1], v) && is_ancestor(r[2], v);
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+std::optional<ReferenceTable> model_reference_table(const RegionModel& model) {
+  for (ReferenceTable t : {ReferenceTable::conditioned, ReferenceTable::paper}) {
+    bool all = true, any = false;
+    for (const auto& row : reference_table_rows(t))
+      if (const JointHistogram* h = model.find(row.joint)) {
+        any = true;
+        all = all && h->refs == row.refs;
+      }
+    if (any && all) return t;
+  }
+  return std::nullopt;
+}
+
 std::uint64_t add_motion_to_model(RegionModel& model, const MotionFile& motion, const HumanoidMapping& mapping,
-                                  bool all_joints) {
+                                  bool all_joints, ReferenceTable table) {
   const Skeleton& sk = motion.skeleton;
-  const std::vector<ModelJoint> joints = model_joints(sk, mapping, all_joints);
+  const std::vector<ModelJoint> joints = model_joints(sk, mapping, all_joints, table);
   if (joints.empty())
     throw Error("no humanoid joint could be analysed (profile " + (mapping.profile.empty() ? std::string("none") : mapping.profile) +
                 " matched; see vtmotion refs --table canonical)");
@@ -253,7 +325,11 @@ LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOpt
   check_model_size(options.bin_deg, paper_joint_order().size());
   std::atomic<bool> too_large{false};
   std::string too_large_message;
-  if (options.rest_calibration) empty.calibration = std::string(kRestCalibrationName);
+  // Table I keeps the calibration its figures were measured with; the conditioned table's trunk frames
+  // are well conditioned enough to align the rigs' rest trunk bones too (rest_calibration.hpp).
+  if (options.rest_calibration)
+    empty.calibration = std::string(options.table == ReferenceTable::paper ? kRestCalibrationName : kRestBoneCalibrationName);
+  empty.reference_table = std::string(to_string(options.table));
   int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(inputs.size(), 1))));
   // Per thread, one model per person (the tolerance fit needs each person's counts).
@@ -280,7 +356,7 @@ LearnResult learn_regions(const std::vector<MotionInput>& inputs, const LearnOpt
         const HumanoidMapping mapping = map_tested_humanoid(m, options.profile);
         rep.profile = mapping.profile;
         // add_motion_to_model checks everything before counting, so a failure leaves no partial counts.
-        rep.frames = add_motion_to_model(model, m, mapping, options.all_joints);
+        rep.frames = add_motion_to_model(model, m, mapping, options.all_joints, options.table);
         rep.ok = true;
       } catch (const ModelSizeError& e) {
         std::lock_guard<std::mutex> lock(report_mutex);

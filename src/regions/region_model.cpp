@@ -155,6 +155,9 @@ void RegionModel::merge(const RegionModel& other) {
   if (!empty && calibration != other.calibration)
     throw Error("cannot merge a model with calibration '" + calibration + "' and one with '" + other.calibration +
                 "' (angles measured differently)");
+  if (!empty && reference_table != other.reference_table)
+    throw Error("cannot merge a model of reference table '" + reference_table + "' and one of '" + other.reference_table +
+                "' (angles measured in other frames)");
   for (const auto& oh : other.joints) {  // check everything first: a failed merge changes nothing
     const JointHistogram* mine = find(oh.joint);
     if (!mine) continue;
@@ -204,6 +207,7 @@ void RegionModel::merge(const RegionModel& other) {
   }
   profile = merge_profiles(profile, other.profile);
   if (empty) calibration = other.calibration;
+  if (empty) reference_table = other.reference_table;
   provenance.inputs.insert(provenance.inputs.end(), other.provenance.inputs.begin(), other.provenance.inputs.end());
   provenance.frames += other.provenance.frames;
   provenance.files += other.provenance.files;
@@ -227,7 +231,9 @@ std::string region_model_to_json(const RegionModel& m) {
   bool tolerances = !m.tolerance_fit.method.empty();
   for (const auto& h : m.joints) tolerances = tolerances || !h.tolerance.empty();
   o += "{\n  \"format\": \"vtmotion-regions\",\n  \"version\": ";
-  o += tolerances ? std::to_string(RegionModel::kFormatVersion) : std::string("1");
+  o += !m.reference_table.empty() ? std::to_string(RegionModel::kFormatVersion)
+       : tolerances                 ? std::string("2")
+                                    : std::string("1");
   o += ",\n  \"bin_deg\": ";
   append_number(o, m.bin_deg());
   o += ",\n  \"zeta_bins\": " + std::to_string(m.zeta_bins());
@@ -235,6 +241,7 @@ std::string region_model_to_json(const RegionModel& m) {
   o += ",\n  \"counts_layout\": \"sparse [zeta_bin, omega_bin, count]\"";
   o += ",\n  \"profile\": " + quoted(m.profile);
   if (!m.calibration.empty()) o += ",\n  \"calibration\": " + quoted(m.calibration);
+  if (!m.reference_table.empty()) o += ",\n  \"reference_table\": " + quoted(m.reference_table);
   if (!m.tolerance_fit.method.empty()) {
     const ToleranceFit& t = m.tolerance_fit;
     o += ",\n  \"tolerance_fit\": {\"method\": " + quoted(t.method) + ", \"share\": ";
@@ -494,9 +501,15 @@ class ModelReader {
     if (doc.contains("profile")) m.profile = string(doc["profile"], {"profile"});
     if (doc.contains("calibration")) {
       m.calibration = string(doc["calibration"], {"calibration"});
-      if (!m.calibration.empty() && m.calibration != kRestCalibrationName)
+      if (!m.calibration.empty() && !is_rest_calibration(m.calibration))
         fail({"calibration"}, "unknown calibration '" + m.calibration + "' (this program knows '" +
-                                  std::string(kRestCalibrationName) + "')");
+                                  std::string(kRestCalibrationName) + "' and '" + std::string(kRestBoneCalibrationName) + "')");
+    }
+    if (doc.contains("reference_table")) {
+      if (version < 3) fail({"reference_table"}, "a reference table needs format version 3");
+      m.reference_table = string(doc["reference_table"], {"reference_table"});
+      if (!parse_reference_table(m.reference_table))
+        fail({"reference_table"}, "unknown reference table '" + m.reference_table + "' (this program knows 'conditioned' and 'paper')");
     }
     if (doc.contains("tolerance_fit")) {
       if (version < 2) fail({"tolerance_fit"}, "tolerances need format version 2");

@@ -129,6 +129,7 @@ CrossValidationReport cross_validate_subjects(const std::vector<MotionInput>& in
   learn.bin_deg = options.bin_deg;
   learn.threads = options.threads;
   learn.fit_tolerance = false;
+  learn.table = options.table;
   LearnResult all = learn_regions(inputs, learn);
   for (const auto& f : all.failures) report.failures.push_back(f.input + ": " + f.error);
   if (all.subjects.size() < 2) throw Error("leave-one-subject-out needs at least two subjects that could be learned");
@@ -190,7 +191,7 @@ CrossValidationReport cross_validate_subjects(const std::vector<MotionInput>& in
     try {
       const MotionFile m = load_motion_input(in);
       const HumanoidMapping mapping = map_humanoid(m.skeleton);
-      const std::vector<ModelJoint> joints = model_joints(m.skeleton, mapping, false);
+      const std::vector<ModelJoint> joints = model_joints_of(m.skeleton, mapping, model);
       const int n = m.skeleton.joint_count();
       const std::vector<Eigen::Vector3d> x =
           world_positions(m.skeleton, m.motion, FrameRange{0, -1, std::max(1, options.sine_stride)});

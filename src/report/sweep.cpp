@@ -86,7 +86,10 @@ bool is_strict_descendant(const Skeleton& sk, int joint, int ancestor) {
 }
 
 // The model joint (name, references) of skeleton joint j, or nullopt when it is not analysed.
-std::optional<ModelJoint> model_joint_of(const Skeleton& sk, const HumanoidMapping& mapping, int j) {
+// The model's own references first (the table it was learned with), else the default table's.
+std::optional<ModelJoint> model_joint_of(const Skeleton& sk, const HumanoidMapping& mapping, const RegionModel& model, int j) {
+  for (auto& m : model_joints_of(sk, mapping, model))
+    if (m.refs.joint == j) return m;
   for (auto& m : model_joints(sk, mapping, true))
     if (m.refs.joint == j) return m;
   return std::nullopt;
@@ -96,8 +99,8 @@ std::optional<ModelJoint> model_joint_of(const Skeleton& sk, const HumanoidMappi
 std::optional<RestCalibration> calibration_for(const RegionModel& model, const MotionFile& file,
                                                const HumanoidMapping& mapping, const ReferenceJoints& refs) {
   if (model.calibration.empty()) return std::nullopt;
-  if (model.calibration != kRestCalibrationName) throw Error("unknown model calibration '" + model.calibration + "'");
-  return rest_calibration(file.skeleton, mapping, {refs}, &file.motion);
+  if (!is_rest_calibration(model.calibration)) throw Error("unknown model calibration '" + model.calibration + "'");
+  return rest_calibration(file.skeleton, mapping, {refs}, &file.motion, model.calibration);
 }
 
 bool same_calibration(const std::optional<RestCalibration>& a, const std::optional<RestCalibration>& b) {
@@ -151,7 +154,7 @@ Measured measure(const MotionFile& file, const HumanoidMapping& mapping, const R
   Measured m;
   const std::optional<int> j = file.skeleton.find(joint_name);
   if (!j) throw Error("the written file has no joint '" + joint_name + "'");
-  const std::optional<ModelJoint> mj = model_joint_of(file.skeleton, mapping, *j);
+  const std::optional<ModelJoint> mj = model_joint_of(file.skeleton, mapping, model, *j);
   if (!mj) throw Error("the written file's joint '" + joint_name + "' is not analysed");
   m.refs = mj->refs;
   m.calibration = calibration_for(model, file, mapping, m.refs);
@@ -222,7 +225,7 @@ SweepResult sweep_joint(const MotionFile& pose, const RegionModel& model, const 
     throw SweepRequestError("no joint '" + req.joint + "' in " + pose.source + " (by its own or a canonical name; " +
                             "analysed joints include: " + names + ")");
   }
-  const std::optional<ModelJoint> mj = model_joint_of(sk, mapping, *v);
+  const std::optional<ModelJoint> mj = model_joint_of(sk, mapping, model, *v);
   if (!mj)
     throw SweepRequestError("'" + sk.joint(*v).name + "' is not an analysed joint (a root, a zero-length joint, or one " +
                             "without three reference joints): it has no vector and torsion angles");
@@ -251,7 +254,7 @@ SweepResult sweep_joint(const MotionFile& pose, const RegionModel& model, const 
   if (out.has_region) region.emplace(*h, model, req.region);
   const FeasibleRegion* region_ptr = region ? &*region : nullptr;
 
-  for (const auto& m : model_joints(sk, mapping, true)) {
+  for (const auto& m : model_joints_of(sk, mapping, model)) {
     if (m.refs.joint == *v) continue;
     bool moves = false;
     for (int j : {m.refs.joint, m.refs.refs[0], m.refs.refs[1], m.refs.refs[2]}) moves = moves || is_strict_descendant(sk, j, p);
@@ -415,17 +418,17 @@ SweepResult sweep_joint(const MotionFile& pose, const RegionModel& model, const 
   out.convention = !calibration
                        ? std::string("raw: Table I's frames as they are (the model holds the paper's uncalibrated angles)")
                    : calibration->calibrated[0]
-                       ? text_format("calibrated ({}): {}'s Table I frame turned onto the CMU rig's by {:.2f} degrees, as check "
+                       ? text_format("calibrated ({}): {}'s frame turned onto the CMU rig's by {:.2f} degrees, as check "
                                      "and plot measure this rig",
-                                     kRestCalibrationName, mj->name,
+                                     model.calibration, mj->name,
                                      Eigen::AngleAxisd(calibration->canonical_from_rig[0]).angle() * kDeg)
                    : calibration->shifted[0]
                        ? text_format("calibrated ({}): {}'s zeta shifted by {:.2f} degrees onto the CMU rig's, omega raw, as "
                                      "check and plot measure this rig",
-                                     kRestCalibrationName, mj->name, calibration->zeta_shift_deg[0])
+                                     model.calibration, mj->name, calibration->zeta_shift_deg[0])
                        : text_format("model calibrated ({}), but {}'s frame is not calibrated on this rig: raw angles, as "
                                      "check and plot measure it",
-                                     kRestCalibrationName, mj->name);
+                                     model.calibration, mj->name);
 
   // ---- One file per posture, and the input posture alone (each after the input's frame 0 where the
   // rig needs it).

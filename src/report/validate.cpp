@@ -100,6 +100,7 @@ ValidationReport validate_regions(const std::vector<MotionInput>& train, const s
   LearnOptions learn;
   learn.bin_deg = options.bin_deg;
   learn.threads = options.threads;
+  learn.table = options.table;
   LearnResult learned = learn_regions(train, learn);
   const RegionModel& model = learned.model;
   if (model.joints.empty() || learned.files_ok == 0)

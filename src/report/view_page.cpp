@@ -192,16 +192,12 @@ json model_data(const MotionFile& mf, const RegionModel& model, const FeasibleRe
                 const ViewPageOptions& opt, const RigProfile* profile, int& checked) {
   const Skeleton& sk = mf.skeleton;
   const HumanoidMapping mapping = map_tested_humanoid(mf, profile);
-  bool need_all = false;
-  for (const auto& h : model.joints) need_all = need_all || !is_paper_joint(h.joint);
-  const std::vector<ModelJoint> available = model_joints(sk, mapping, need_all);
   std::vector<ModelJoint> matched;
   std::vector<const FeasibleRegion*> region_of;
-  for (const auto& h : model.joints) {
-    auto it = std::find_if(available.begin(), available.end(), [&](const ModelJoint& a) { return a.name == h.joint; });
-    const FeasibleRegion* region = regions.find(h.joint);
-    if (it == available.end() || it->ref_names != h.refs || !region) continue;
-    matched.push_back(*it);
+  for (const ModelJoint& a : model_joints_of(sk, mapping, model)) {
+    const FeasibleRegion* region = regions.find(a.name);
+    if (!region) continue;
+    matched.push_back(a);
     region_of.push_back(region);
   }
   if (matched.empty()) throw Error("no joint of the model can be checked on this skeleton");

@@ -14,6 +14,7 @@
 #include "vtmotion/rotation.hpp"
 #include "vtmotion/humanoid_test.hpp"
 #include "vtmotion/kinematics.hpp"
+#include "vtmotion/learn.hpp"
 #include "vtmotion/rest_calibration.hpp"
 #include "vtmotion/retarget_costs.hpp"
 #include "vtmotion/vector_torsion.hpp"
@@ -687,8 +688,11 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
         own.emplace(*opt.model, opt.region_options);
         fields = &*own;
       }
-      const auto refs = canonical_reference_joints(ts, mt);
-      const bool calibrated = opt.model->calibration == kRestCalibrationName;
+      // The model's own references (the table it was learned with), on the target.
+      const std::vector<ModelJoint> model_refs = model_joints_of(ts, mt, *opt.model);
+      std::vector<ReferenceJoints> refs;
+      for (const ModelJoint& a : model_refs) refs.push_back(a.refs);
+      const bool calibrated = is_rest_calibration(opt.model->calibration);
       RestCalibration cal;
       if (calibrated) {
         // Calibrate as `check` will calibrate the output: from the rest pose when it is standing, else
@@ -701,10 +705,10 @@ RetargetResult retarget(const MotionFile& source, const MotionFile& target, cons
         write_frame(0, initial[0], t0[0]);
         first.values.assign(out.values.begin(), out.values.begin() + ts.channel_count());
         std::fill(previous_euler.begin(), previous_euler.end(), std::nullopt);
-        cal = rest_calibration(ts, mt, refs, &first);
+        cal = rest_calibration(ts, mt, refs, &first, opt.model->calibration);
       }
       for (std::size_t k = 0; k < refs.size(); ++k) {
-        const std::string& name = mt.canonical_of_joint[refs[k].joint];
+        const std::string& name = model_refs[k].name;
         auto field = fields->find(name);
         if (!field) continue;
         RegionPenaltyOptions base;

@@ -51,8 +51,7 @@ JointSpeeds learn_joint_speeds(const std::vector<MotionInput>& inputs, const Reg
     const Skeleton& sk = m.skeleton;
     const HumanoidMapping mapping = map_humanoid(sk);
     std::vector<ModelJoint> matched;
-    for (const auto& a : model_joints(sk, mapping, false))
-      if (const JointHistogram* h = model.find(a.name); h && h->refs == a.ref_names) matched.push_back(a);
+    for (const auto& a : model_joints_of(sk, mapping, model)) matched.push_back(a);
     if (matched.empty() || m.motion.frame_count < 2) continue;
     std::optional<RestCalibration> cal;
     try {

@@ -97,21 +97,17 @@ PostureSampler::PostureSampler(const MotionFile& file, const RegionModel* model,
   std::vector<ReferenceJoints> refs;
   if (model) {
     regions_ = build_feasible_regions(*model, options.region);
-    bool need_all = false;
-    for (const auto& h : model->joints) need_all = need_all || !is_paper_joint(h.joint);
-    const std::vector<ModelJoint> available = model_joints(sk, mapping_, need_all);
-    for (const auto& h : model->joints) {
-      auto it = std::find_if(available.begin(), available.end(), [&](const ModelJoint& a) { return a.name == h.joint; });
-      const FeasibleRegion* region = regions_.find(h.joint);
-      if (it == available.end() || it->ref_names != h.refs || !region) continue;
-      joints_.push_back(*it);
+    for (const ModelJoint& a : model_joints_of(sk, mapping_, *model)) {
+      const FeasibleRegion* region = regions_.find(a.name);
+      if (!region) continue;
+      joints_.push_back(a);
       region_of_.push_back(static_cast<int>(region - regions_.regions.data()));
-      refs.push_back(it->refs);
+      refs.push_back(a.refs);
     }
     if (joints_.empty()) throw Error("no joint of the model is on this skeleton (profile " + mapping_.profile + ")");
     if (!model->calibration.empty()) {
-      if (model->calibration != kRestCalibrationName) throw Error("unknown model calibration '" + model->calibration + "'");
-      calibration_ = posture_calibration(reference_, mapping_, refs);
+      if (!is_rest_calibration(model->calibration)) throw Error("unknown model calibration '" + model->calibration + "'");
+      calibration_ = posture_calibration(reference_, mapping_, refs, model->calibration);
     }
   }
   const std::size_t nj = joints_.size();
@@ -138,41 +134,64 @@ PostureSampler::PostureSampler(const MotionFile& file, const RegionModel* model,
   if (nj > 0) {
     std::size_t best_count = 0;
     std::vector<int> best_order, best_seed;
-    for (std::size_t s = 0; s < nj; ++s) {
+    bool best_is_pelvis = false;
+    // A zero-length joint (CMU's LowerBack, Neck, shoulders) is where its parent is: placed with it.
+    const auto zero = zero_length_joints(sk);
+    anchor_.resize(static_cast<std::size_t>(sk.joint_count()));
+    for (int j = 0; j < sk.joint_count(); ++j)
+      anchor_[j] = zero[j] && sk.parent(j) >= 0 && !sk.layout(j).has_position() ? anchor_[sk.parent(j)] : j;
+    // The pelvis (Hips, both hip joints and the rig's LowerBack where it has one, all rigid on the hips):
+    // one body, placed as a whole from the reference posture, so no draw can change its width.
+    std::vector<int> pelvis;
+    for (const char* name : {"Hips", "LeftUpLeg", "RightUpLeg", "LowerBack"})
+      if (const auto j = mapping_.joint_of(name)) pelvis.push_back(*j);
+    std::vector<char> is_model_joint(static_cast<std::size_t>(sk.joint_count()), 0);
+    for (const auto& a : joints_) is_model_joint[static_cast<std::size_t>(a.refs.joint)] = 1;
+    std::vector<std::vector<int>> seeds;
+    if (pelvis.size() >= 3) seeds.push_back(pelvis);
+    for (std::size_t s = 0; s < nj; ++s) seeds.emplace_back(joints_[s].refs.refs.begin(), joints_[s].refs.refs.end());
+    for (std::size_t s = 0; s < seeds.size(); ++s) {
       std::vector<char> in(static_cast<std::size_t>(sk.joint_count()), 0);
-      std::vector<int> seed(joints_[s].refs.refs.begin(), joints_[s].refs.refs.end());
-      for (int j : seed) in[j] = 1;
+      const std::vector<int>& seed = seeds[s];
+      for (int j : seed) in[anchor_[j]] = 1;
+      // A reference that no model joint places is carried (see below), so it never blocks the order.
+      auto is_in = [&](int j) { return in[anchor_[j]] != 0 || !is_model_joint[static_cast<std::size_t>(anchor_[j])]; };
       std::vector<int> order;
       for (bool progress = true; progress;) {
         progress = false;
         for (std::size_t k = 0; k < nj; ++k) {
           const auto& r = joints_[k].refs;
-          if (in[r.joint] || !in[r.refs[0]] || !in[r.refs[1]] || !in[r.refs[2]] || density_[k].empty()) continue;
+          if (is_in(r.joint) || !is_in(r.refs[0]) || !is_in(r.refs[1]) || !is_in(r.refs[2]) || density_[k].empty()) continue;
           in[r.joint] = 1;
           order.push_back(static_cast<int>(k));
           progress = true;
         }
       }
-      if (order.size() > best_count) {
+      const bool is_pelvis = s == 0 && pelvis.size() >= 3;
+      if (order.size() > best_count || (order.size() == best_count && is_pelvis && !best_is_pelvis)) {
         best_count = order.size();
         best_order = order;
         best_seed = seed;
+        best_is_pelvis = is_pelvis;
       }
     }
     order_ = best_order;
     seed_ = best_seed;
-    for (int j : seed_) placed_[j] = 1;
+    for (int j : seed_) placed_[j] = placed_[anchor_[j]] = 1;
     for (int k : order_) {
       drawn_[k] = 1;
       placed_[joints_[k].refs.joint] = 1;
     }
-    // Every reference and joint must be placed (else the angles of the unplaced ones would be the
-    // reference posture's, unrelated to the drawn ones).
+    for (int j = 0; j < sk.joint_count(); ++j)
+      if (placed_[anchor_[j]]) placed_[j] = 1;
+    // Every model joint must be placed (else its angles would be the reference posture's, unrelated to the
+    // drawn ones). A reference that is not (a rig's own clavicle or lower-neck joint, rigid on the chest) is
+    // carried: it sits where the channels fitted so far put it, and realize() places the drawn joints again
+    // from there until the angles agree.
     for (std::size_t k = 0; k < nj; ++k)
-      for (int j : {joints_[k].refs.joint, joints_[k].refs.refs[0], joints_[k].refs.refs[1], joints_[k].refs.refs[2]})
-        if (!placed_[j])
-          throw Error("cannot place joint '" + sk.joint(j).name + "' from the model's references (joint " + joints_[k].name +
-                      ")");
+      if (!placed_[joints_[k].refs.joint])
+        throw Error("cannot place joint '" + sk.joint(joints_[k].refs.joint).name + "' from the model's references (joint " +
+                    joints_[k].name + ")");
   }
   // Joints the fit turns: placed, mapped (a clavicle carries an arm) or zero-length (CMU's hip and shoulder
   // joints turn one bone each); the others (CC_Base's pelvis, waist and twist bones) keep the reference
@@ -197,14 +216,14 @@ PostureSampler::PostureSampler(const MotionFile& file, const RegionModel* model,
       throw Error(pose.source + ": no frame " + std::to_string(options.keep_frame) + " (it has " +
                   std::to_string(pose.motion.frame_count) + ")");
     const HumanoidMapping pm = map_humanoid(pose.skeleton, options.profile);
-    const std::vector<ModelJoint> pj = model_joints(pose.skeleton, pm, false);
+    const std::vector<ModelJoint> pj = model_joints_of(pose.skeleton, pm, *model);
     std::vector<ReferenceJoints> prefs;
     for (const auto& a : pj) prefs.push_back(a.refs);
     const std::vector<Vec3> x = positions_of(pose.skeleton, pose.motion.frame(options.keep_frame).data());
     std::vector<double> z(pj.size()), w(pj.size());
     frame_angles(prefs, x.data(), z.data(), w.data());
     if (!model->calibration.empty()) {
-      const RestCalibration pc = rest_calibration(pose.skeleton, pm, prefs, &pose.motion);
+      const RestCalibration pc = rest_calibration(pose.skeleton, pm, prefs, &pose.motion, model->calibration);
       for (std::size_t k = 0; k < pj.size(); ++k) pc.apply(k, z[k], w[k]);
     }
     for (const auto& name : options.keep) {
@@ -240,7 +259,8 @@ PostureVerdict PostureSampler::judge_positions(const Vec3* x) const {
     for (std::size_t k = 0; k < joints_.size(); ++k) {
       const FeasibleRegion& region = regions_.regions[static_cast<std::size_t>(region_of_[k])];
       const double d = region.distance_outside_deg(z[k], w[k]);
-      if (std::isnan(d)) v.degenerate = true;
+      // The one rule for undefined torsion (kUndefinedFrameDeg): such a posture is redrawn.
+      if (std::isnan(d) || std::isnan(w[k])) v.degenerate = true;
       else if (d > 0.0 || !region.contains(z[k], w[k])) v.outside.push_back(joints_[k].name);
     }
   }
@@ -257,6 +277,7 @@ PostureVerdict PostureSampler::judge(const double* channels) const {
 bool PostureSampler::place_drawn(const double* zeta_deg, const double* omega_deg, std::vector<Vec3>& x) const {
   for (int k : order_) {
     const auto& r = joints_[static_cast<std::size_t>(k)].refs;
+    for (int j : r.refs) x[j] = x[anchor_[j]];  // a zero-length reference is where its parent is
     const double zeta = zeta_deg[k], omega = omega_deg[k];
     // From the model's (calibrated) angles to the rig's frame.
     Vec3 u;
@@ -271,6 +292,8 @@ bool PostureSampler::place_drawn(const double* zeta_deg, const double* omega_deg
     if (!frame) return false;
     x[r.joint] = x[r.refs[0]] + length_[k] * (*frame * u);
   }
+  for (std::size_t j = 0; j < x.size(); ++j)
+    if (anchor_[j] != static_cast<int>(j)) x[j] = x[static_cast<std::size_t>(anchor_[j])];
   return true;
 }
 
@@ -373,8 +396,7 @@ bool PostureSampler::realize(const double* zeta_deg, const double* omega_deg, st
       worst = std::isnan(d) ? std::numeric_limits<double>::infinity() : std::max(worst, d);
     }
     if (worst < 1e-7) break;
-    for (std::size_t j = 0; j < x.size(); ++j)
-      if (placed_[j]) x[j] = ws.world_position[j];
+    x = ws.world_position;  // placed, carried and rigid joints where the channels put them
     if (!place_drawn(zeta_deg, omega_deg, x)) return false;
   }
   if (options_.feet_on_floor) put_on_floor(channels);

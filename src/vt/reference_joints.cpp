@@ -168,8 +168,8 @@ std::vector<ReferenceJoints> reference_joints(const Skeleton& skeleton, const Hu
   return out;
 }
 
-const std::vector<CanonicalReferences>& paper_reference_table() {
-  static const std::vector<CanonicalReferences> table = {
+const std::vector<CanonicalReferences>& reference_table_rows(ReferenceTable table) {
+  static const std::vector<CanonicalReferences> paper = {
       {"Head", {"Neck", "Spine1", "Spine"}},
       {"Neck", {"Spine1", "Spine", "Hips"}},
       {"Spine1", {"Spine", "Hips", "RightUpLeg"}},
@@ -189,13 +189,57 @@ const std::vector<CanonicalReferences>& paper_reference_table() {
       {"LeftToeBase", {"LeftFoot", "LeftLeg", "LeftUpLeg"}},
       {"RightToeBase", {"RightFoot", "RightLeg", "RightUpLeg"}},
   };
-  return table;
+  // Table I's r1 and r2 everywhere (zeta unchanged); r3 moved off the axis onto the segment's own
+  // landmarks: the pelvis (Hips and both hip joints) for the spine base, the hip joints and the legs;
+  // the shoulders for the neck and the head; the pelvis for the left clavicle (trunk twist) and the left
+  // clavicle for the right one (the shoulder line, so a sampled chest keeps its width).
+  static const std::vector<CanonicalReferences> conditioned = {
+      {"Head", {"Neck", "LowerNeck|Spine1", "RightUpLeg"}},
+      {"Neck", {"LowerNeck|Spine1", "Spine", "RightUpLeg"}},
+      {"Spine1", {"Spine", "LowerBack|Hips", "RightUpLeg"}},
+      {"Spine", {"LowerBack|Hips", "RightUpLeg", "LeftUpLeg"}},
+      {"LeftArm", {"LeftShoulder|Spine1", "Spine", "LeftUpLeg"}},
+      {"RightArm", {"RightShoulder|Spine1", "Spine", "RightUpLeg"}},
+      {"LeftForeArm", {"LeftArm", "LeftShoulder|Spine1", "Spine"}},
+      {"RightForeArm", {"RightArm", "RightShoulder|Spine1", "Spine"}},
+      {"LeftHand", {"LeftForeArm", "LeftArm", "LeftShoulder|Spine1"}},
+      {"RightHand", {"RightForeArm", "RightArm", "RightShoulder|Spine1"}},
+      {"LeftUpLeg", {"Hips", "Spine", "RightUpLeg"}},
+      {"RightUpLeg", {"Hips", "Spine", "LeftUpLeg"}},
+      {"LeftLeg", {"LeftUpLeg", "Hips", "RightUpLeg"}},
+      {"RightLeg", {"RightUpLeg", "Hips", "LeftUpLeg"}},
+      {"LeftFoot", {"LeftLeg", "LeftUpLeg", "RightUpLeg"}},
+      {"RightFoot", {"RightLeg", "RightUpLeg", "LeftUpLeg"}},
+      {"LeftToeBase", {"LeftFoot", "LeftLeg", "RightUpLeg"}},
+      {"RightToeBase", {"RightFoot", "RightLeg", "LeftUpLeg"}},
+  };
+  return table == ReferenceTable::paper ? paper : conditioned;
 }
 
-std::vector<ReferenceJoints> canonical_reference_joints(const Skeleton& skeleton, const HumanoidMapping& mapping) {
+const std::vector<CanonicalReferences>& paper_reference_table() { return reference_table_rows(ReferenceTable::paper); }
+
+std::optional<int> resolve_reference(const HumanoidMapping& mapping, std::string_view name) {
+  while (true) {
+    const std::size_t bar = name.find('|');
+    if (const auto j = mapping.joint_of(name.substr(0, bar))) return j;
+    if (bar == std::string_view::npos) return std::nullopt;
+    name.remove_prefix(bar + 1);
+  }
+}
+
+std::optional<ReferenceTable> parse_reference_table(std::string_view text) {
+  if (text == "conditioned") return ReferenceTable::conditioned;
+  if (text == "paper") return ReferenceTable::paper;
+  return std::nullopt;
+}
+
+std::string_view to_string(ReferenceTable table) { return table == ReferenceTable::paper ? "paper" : "conditioned"; }
+
+std::vector<ReferenceJoints> canonical_reference_joints(const Skeleton& skeleton, const HumanoidMapping& mapping,
+                                                        ReferenceTable table) {
   const std::vector<bool> zero = zero_length_joints(skeleton);
   std::vector<ReferenceJoints> out;
-  for (const auto& row : paper_reference_table()) {
+  for (const auto& row : reference_table_rows(table)) {
     std::array<std::string, 3> names = row.refs;
     if (mapping.rig)
       for (const auto& o : mapping.rig->reference_overrides)
@@ -206,7 +250,7 @@ std::vector<ReferenceJoints> canonical_reference_joints(const Skeleton& skeleton
     r.joint = *j;
     bool ok = true;
     for (int k = 0; k < 3; ++k) {
-      const auto x = mapping.joint_of(names[k]);
+      const auto x = resolve_reference(mapping, names[k]);
       ok = ok && x.has_value() && *x != *j;
       if (x) r.refs[k] = *x;
     }
@@ -218,8 +262,9 @@ std::vector<ReferenceJoints> canonical_reference_joints(const Skeleton& skeleton
   return out;
 }
 
-std::vector<ReferenceJoints> analysed_joints(const Skeleton& skeleton, const HumanoidMapping& mapping) {
-  std::vector<ReferenceJoints> out = canonical_reference_joints(skeleton, mapping);
+std::vector<ReferenceJoints> analysed_joints(const Skeleton& skeleton, const HumanoidMapping& mapping,
+                                             ReferenceTable table) {
+  std::vector<ReferenceJoints> out = canonical_reference_joints(skeleton, mapping, table);
   std::vector<bool> taken(skeleton.joint_count(), false);
   for (const auto& r : out) taken[r.joint] = true;
   for (const auto& r : reference_joints(skeleton, &mapping))

@@ -14,8 +14,9 @@ namespace {
 constexpr double kDegPerRad = 180.0 / M_PI;
 
 bool is_trunk_landmark(std::string_view name) {
-  static constexpr std::string_view kTrunk[] = {"Hips",      "Spine",      "Spine1",  "Neck",    "Head",
-                                                "LeftUpLeg", "RightUpLeg", "LeftArm", "RightArm"};
+  static constexpr std::string_view kTrunk[] = {"Hips",      "Spine",      "Spine1",  "Neck",      "Head",        "LeftUpLeg",
+                                                "RightUpLeg", "LeftArm",   "RightArm", "LowerBack", "LowerNeck",   "LeftShoulder",
+                                                "RightShoulder"};
   return std::find(std::begin(kTrunk), std::end(kTrunk), name) != std::end(kTrunk);
 }
 
@@ -31,6 +32,10 @@ struct CanonicalRig {
       double x, y, z;
     } kRest[] = {
         {"Hips", 0.0, 0.0, 0.0},
+        {"LowerBack", 0.0, 0.0, 0.0},  // zero length on the CMU rigs: at Hips
+        {"LowerNeck", 0.02982, 4.11886, -0.20033},  // the file's Neck and the shoulders: at Spine1
+        {"LeftShoulder", 0.02982, 4.11886, -0.20033},
+        {"RightShoulder", 0.02982, 4.11886, -0.20033},
         {"Spine", 0.01961, 2.05450, -0.14112},
         {"Spine1", 0.02982, 4.11886, -0.20033},
         {"Neck", 0.03695, 5.68597, -0.05065},  // the file's Neck1 (its Neck has zero length)
@@ -59,12 +64,6 @@ struct CanonicalRig {
 const CanonicalRig& canonical_rig() {
   static const CanonicalRig rig;
   return rig;
-}
-
-const CanonicalReferences* table_row(std::string_view joint) {
-  for (const auto& row : paper_reference_table())
-    if (row.joint == joint) return &row;
-  return nullptr;
 }
 
 }  // namespace
@@ -128,6 +127,8 @@ std::optional<Eigen::Matrix3d> reference_frame(const Eigen::Vector3d& x_r3, cons
   return f;
 }
 
+bool is_rest_calibration(std::string_view name) { return name == kRestCalibrationName || name == kRestBoneCalibrationName; }
+
 bool has_trunk_references(const std::array<std::string, 3>& refs) {
   return is_trunk_landmark(refs[0]) && is_trunk_landmark(refs[1]) &&
          (is_trunk_landmark(refs[2]) || refs[2] == "LeftLeg" || refs[2] == "RightLeg");
@@ -155,7 +156,8 @@ void RestCalibration::apply(std::size_t k, double& zeta_deg, double& omega_deg) 
 }
 
 RestCalibration posture_calibration(const std::vector<Eigen::Vector3d>& rest, const HumanoidMapping& mapping,
-                                    const std::vector<ReferenceJoints>& refs) {
+                                    const std::vector<ReferenceJoints>& refs, std::string_view method) {
+  const bool align_trunk_bones = method == kRestBoneCalibrationName;
   RestCalibration c;
   c.canonical_from_rig.assign(refs.size(), Eigen::Matrix3d::Identity());
   c.calibrated.assign(refs.size(), 0);
@@ -171,14 +173,15 @@ RestCalibration posture_calibration(const std::vector<Eigen::Vector3d>& rest, co
   };
   for (std::size_t k = 0; k < refs.size(); ++k) {
     const ReferenceJoints& r = refs[k];
-    const CanonicalReferences* row = table_row(canonical_name(r.joint));
-    if (!row) continue;
+    // Any table: what decides is where the references are (trunk landmarks the canonical rig has).
+    const std::string joint = canonical_name(r.joint);
+    if (joint.empty()) continue;
     std::array<std::string, 3> names;
     for (int i = 0; i < 3; ++i) names[i] = canonical_name(r.refs[i]);
-    if (names != row->refs || !has_trunk_references(names)) continue;
+    if (!has_trunk_references(names)) continue;
     const auto f_rig = reference_frame(rest[r.refs[2]], rest[r.refs[1]], rest[r.refs[0]], kMinRestFrameDeg);
     const auto p3 = canon.position(names[2]), p2 = canon.position(names[1]), p1 = canon.position(names[0]);
-    const auto pv = canon.position(row->joint);
+    const auto pv = canon.position(joint);
     if (!p3 || !p2 || !p1) continue;
     const auto f_canon = reference_frame(*p3, *p2, *p1, kMinRestFrameDeg);
     if (!f_rig || !f_canon) {
@@ -198,16 +201,25 @@ RestCalibration posture_calibration(const std::vector<Eigen::Vector3d>& rest, co
     const Eigen::Matrix3d body_from_canon_frame = canon.body.world_from_body.transpose() * *f_canon;
     c.canonical_from_rig[k] = body_from_canon_frame.transpose() * body_from_rig_frame;
     c.calibrated[k] = 1;
+    if (align_trunk_bones && (joint == "LeftUpLeg" || joint == "RightUpLeg") && pv) {
+      const Eigen::Vector3d rig_bone = rest[r.joint] - rest[r.refs[0]], canon_bone = *pv - *p1;
+      if (rig_bone.norm() > 0.0 && canon_bone.norm() > 0.0) {
+        const Eigen::Vector3d from = c.canonical_from_rig[k] * (f_rig->transpose() * rig_bone.normalized());
+        const Eigen::Vector3d to = f_canon->transpose() * canon_bone.normalized();
+        c.canonical_from_rig[k] = Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix() * c.canonical_from_rig[k];
+      }
+    }
   }
   return c;
 }
 
 RestCalibration rest_calibration(const Skeleton& skeleton, const HumanoidMapping& mapping,
-                                 const std::vector<ReferenceJoints>& refs, const Motion* motion) {
-  RestCalibration c = posture_calibration(skeleton.rest_positions(), mapping, refs);
+                                 const std::vector<ReferenceJoints>& refs, const Motion* motion, std::string_view method) {
+  RestCalibration c = posture_calibration(skeleton.rest_positions(), mapping, refs, method);
   c.source = "rest pose";
   if (c.standing || !motion || motion->frame_count < 1 || motion->channel_count != skeleton.channel_count()) return c;
-  RestCalibration first = posture_calibration(world_positions(skeleton, *motion, FrameRange{0, 1, 1}), mapping, refs);
+  RestCalibration first =
+      posture_calibration(world_positions(skeleton, *motion, FrameRange{0, 1, 1}), mapping, refs, method);
   if (!first.standing) {
     c.reason += "; nor does frame 0";
     return c;

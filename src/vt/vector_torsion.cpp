@@ -71,11 +71,22 @@ Eigen::Vector3d place_from_vector_torsion(const Eigen::Vector3d& x_r3, const Eig
   return x_r1 + length * (-ct * e_axis + st * (cw * e0 + sw * e90));
 }
 
+double frame_angle_deg(const Eigen::Vector3d& x_r3, const Eigen::Vector3d& x_r2, const Eigen::Vector3d& x_r1) {
+  const Eigen::Vector3d b1 = x_r2 - x_r3, b2 = x_r1 - x_r2;
+  if (!(b1.norm() > 0.0) || !(b2.norm() > 0.0)) return kNaN;
+  return std::atan2(b1.cross(b2).norm(), std::abs(b1.dot(b2))) * kDeg;
+}
+
+bool frame_defined(const Eigen::Vector3d& x_r3, const Eigen::Vector3d& x_r2, const Eigen::Vector3d& x_r1) {
+  return frame_angle_deg(x_r3, x_r2, x_r1) >= kUndefinedFrameDeg;  // false for NaN
+}
+
 void frame_angles(const std::vector<ReferenceJoints>& refs, const Eigen::Vector3d* x, double* zeta_deg,
                   double* omega_deg) {
   for (std::size_t k = 0; k < refs.size(); ++k) {
     const ReferenceJoints& r = refs[k];
     vector_torsion_checked(x[r.refs[2]], x[r.refs[1]], x[r.refs[0]], x[r.joint], zeta_deg[k], omega_deg[k]);
+    if (!std::isnan(omega_deg[k]) && !frame_defined(x[r.refs[2]], x[r.refs[1]], x[r.refs[0]])) omega_deg[k] = kNaN;
   }
 }
 

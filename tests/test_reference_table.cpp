@@ -183,11 +183,15 @@ TEST(SampledPostures, PelvisRigidAndInsideOnEveryRig) {
     const HumanoidMapping map = map_humanoid(back.skeleton);
     const std::vector<Vec3> rest = world_positions(m.skeleton, m.motion, FrameRange{0, 1, 1});
     const double width = distance(rest, map, "LeftUpLeg", "RightUpLeg");
+    const double shoulders = distance(rest, map, "LeftArm", "RightArm");
     const auto x = world_positions(back.skeleton, back.motion);
     const std::size_t n = static_cast<std::size_t>(back.skeleton.joint_count());
     for (int f = 0; f < out.frame_count; ++f) {
       const std::vector<Vec3> pose(x.begin() + static_cast<std::ptrdiff_t>(f * n), x.begin() + static_cast<std::ptrdiff_t>((f + 1) * n));
       EXPECT_NEAR(distance(pose, map, "LeftUpLeg", "RightUpLeg") / width, 1.0, 0.03) << file.filename() << " frame " << f;
+      // The chest too: the right shoulder is carried with the left (measured 0.94-1.03 over these rigs: the
+      // fit to Euler channels reaches the carried place only approximately where a rig turns its chest elsewhere).
+      EXPECT_NEAR(distance(pose, map, "LeftArm", "RightArm") / shoulders, 1.0, 0.07) << file.filename() << " frame " << f;
     }
     // A rig whose rest pose is not a posture (Bandai Namco's bones along X) gives a sampled file with no
     // standing frame to calibrate from: check cannot judge it in the model's frames (a known gap,

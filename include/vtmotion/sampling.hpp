@@ -292,6 +292,9 @@ class PostureSampler {
   std::vector<Eigen::Vector3d> reference_;       // reference posture positions
   std::vector<double> reference_channels_;       // channels of the reference posture (rest: zeros, or frame 0)
   std::vector<char> placed_;                     // per skeleton joint: a landmark the sampler places
+  int rigid_right_arm_ = -1;                     // joints_ index of RightArm when carried with the chest
+  std::array<int, 3> rigid_frame_{-1, -1, -1};   // its chest frame: LeftArm, Spine, its r1 (skeleton joints)
+  Eigen::Vector3d rigid_local_ = Eigen::Vector3d::Zero();  // its offset from r1 in that frame (reference posture)
   std::vector<int> anchor_;                      // per skeleton joint: itself, or for a zero-length joint its parent's anchor
   PoseFitPlan plan_;
   CapsuleBody capsules_;

@@ -177,6 +177,30 @@ PostureSampler::PostureSampler(const MotionFile& file, const RegionModel* model,
     }
     order_ = best_order;
     seed_ = best_seed;
+    // The chest is one body too: real captures keep the shoulder width exact (CMU's clavicles turn
+    // together), so the right shoulder is carried rigidly with the left one (its place in the frame of
+    // Spine, its own r1 and LeftArm as in the reference posture), not drawn on its own.
+    {
+      auto index_of = [&](const char* name) {
+        for (std::size_t k = 0; k < nj; ++k)
+          if (joints_[k].name == name) return static_cast<int>(k);
+        return -1;
+      };
+      const int kl = index_of("LeftArm"), kr = index_of("RightArm");
+      auto pos = [&](int k) { return std::find(order_.begin(), order_.end(), k); };
+      if (kl >= 0 && kr >= 0 && pos(kl) != order_.end() && pos(kr) != order_.end() && !kept_[kr]) {
+        const auto& rr = joints_[static_cast<std::size_t>(kr)].refs;
+        const int c = joints_[static_cast<std::size_t>(kl)].refs.joint, a = rr.refs[1], b = rr.refs[0];
+        const auto f = reference_frame(reference_[c], reference_[anchor_[a]], reference_[anchor_[b]], 1.0);
+        if (f) {
+          order_.erase(pos(kr));
+          order_.insert(pos(kl) + 1, kr);
+          rigid_right_arm_ = kr;
+          rigid_frame_ = {c, a, b};
+          rigid_local_ = f->transpose() * (reference_[rr.joint] - reference_[anchor_[b]]);
+        }
+      }
+    }
     for (int j : seed_) placed_[j] = placed_[anchor_[j]] = 1;
     for (int k : order_) {
       drawn_[k] = 1;
@@ -291,6 +315,12 @@ bool PostureSampler::place_drawn(const double* zeta_deg, const double* omega_deg
     const auto frame = reference_frame(x[r.refs[2]], x[r.refs[1]], x[r.refs[0]], 1e-6);
     if (!frame) return false;
     x[r.joint] = x[r.refs[0]] + length_[k] * (*frame * u);
+    if (k == rigid_right_arm_) {  // carried with the chest instead (see the constructor)
+      const auto& [c, a, b] = rigid_frame_;
+      const auto chest = reference_frame(x[c], x[a], x[b], 1e-6);
+      if (!chest) return false;
+      x[r.joint] = x[b] + *chest * rigid_local_;
+    }
   }
   for (std::size_t j = 0; j < x.size(); ++j)
     if (anchor_[j] != static_cast<int>(j)) x[j] = x[static_cast<std::size_t>(anchor_[j])];
@@ -392,6 +422,7 @@ bool PostureSampler::realize(const double* zeta_deg, const double* omega_deg, st
     measure(ws.world_position.data(), z.data(), w.data());
     double worst = 0;
     for (int k : order_) {
+      if (k == rigid_right_arm_) continue;  // carried, not drawn: its angles follow the chest
       const double d = angular_distance_deg(zeta_deg[k], omega_deg[k], z[k], w[k]);
       worst = std::isnan(d) ? std::numeric_limits<double>::infinity() : std::max(worst, d);
     }

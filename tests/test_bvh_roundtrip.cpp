@@ -146,6 +146,30 @@ TEST(BvhWriter, ZeroFramesAndVaryingChildPositions) {
   EXPECT_NE(wv.find("\n0 0 0 0 0 0 1 2.5 3 0 0 0\n"), std::string::npos) << wv;
 }
 
+TEST(BvhWriter, KeepPositionChannelsKeepsTheRigsChannelList) {
+  // keep_position_channels (a retarget's output): constant position channels stay, with the OFFSET kept
+  // (the rig's own layout); varying ones keep OFFSET 0 as always; without the option they are dropped.
+  const std::string text =
+      "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"
+      "JOINT c\n{\nOFFSET 1 2 3\nCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"
+      "End Site\n{\nOFFSET 0 1 0\n}\n}\n}\nMOTION\n";
+  const MotionFile still = parse_bvh(text + "Frames: 2\nFrame Time: 0.5\n0 0 0 0 0 0 1 2 3 0 0 5\n0 0 0 0 0 0 1 2 3 0 0 6\n", "s.bvh");
+  BvhWriteOptions keep;
+  keep.keep_position_channels = true;
+  const std::string w = write_bvh(still.skeleton, still.motion, keep);
+  EXPECT_NE(w.find("\tJOINT c\n\t{\n\t\tOFFSET 1 2 3\n\t\tCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"),
+            std::string::npos) << w;
+  EXPECT_NE(w.find("\n0 0 0 0 0 0 1 2 3 0 0 6\n"), std::string::npos) << w;
+  const MotionFile back = parse_bvh(w, "back.bvh");
+  EXPECT_EQ(back.skeleton.joint(1).channels, still.skeleton.joint(1).channels);
+  EXPECT_EQ(back.skeleton.joint(1).offset, still.skeleton.joint(1).offset);
+  const std::string plain = write_bvh(still.skeleton, still.motion);
+  EXPECT_NE(plain.find("\t\tOFFSET 1 2 3\n\t\tCHANNELS 3 Zrotation Yrotation Xrotation\n"), std::string::npos) << plain;
+  const MotionFile varying = parse_bvh(text + "Frames: 2\nFrame Time: 0.5\n0 0 0 0 0 0 1 2 3 0 0 0\n0 0 0 0 0 0 1 2.5 3 0 0 0\n", "v.bvh");
+  const std::string wv = write_bvh(varying.skeleton, varying.motion, keep);
+  EXPECT_NE(wv.find("\tJOINT c\n\t{\n\t\tOFFSET 0 0 0\n\t\tCHANNELS 6 Xposition"), std::string::npos) << wv;
+}
+
 TEST(BvhWriter, PartialRotationChannelsAreConverted) {
   // One and two rotation channels become three (listed axes first), with the same local rotation.
   const std::string text =

@@ -275,3 +275,24 @@ TEST(Humanoid, NonHumanoidMapsNothingOrPartially) {
   EXPECT_EQ(map.profile, "");
   EXPECT_EQ(map.rig, nullptr);
 }
+
+TEST(Humanoid, ABonesChildDoesNotDependOnTheOrderOfTheChildren) {
+  // CC_Base lists R_Thumb1 before R_Index1 under the right hand, the reverse of the left.
+  EXPECT_EQ(preferred_bone_child("RightHand", {"RightHandThumb1", "RightHandIndex1"}), 1);
+  EXPECT_EQ(preferred_bone_child("LeftHand", {"LeftHandIndex1", "LeftHandThumb1"}), 0);
+  // The middle finger first, then index, finger base, ring, little, thumb.
+  EXPECT_EQ(preferred_bone_child("LeftHand", {"LeftHandPinky1", "LeftHandThumb1", "LeftHandRing1", "LeftHandMiddle1",
+                                              "LeftHandIndex1"}), 3);
+  EXPECT_EQ(preferred_bone_child("RightHand", {"RightHandThumb1", "RightFingerBase"}), 1);
+  // A child on no side before the sided ones: the spine, not a thigh; the chest's neck, not a shoulder.
+  EXPECT_EQ(preferred_bone_child("Hips", {"LeftUpLeg", "RightUpLeg", "Spine"}), 2);
+  EXPECT_EQ(preferred_bone_child("Spine1", {"RightShoulder", "LowerNeck", "LeftShoulder"}), 1);
+  // A chest carrying only the two shoulders has no bone; a single child is the bone.
+  EXPECT_EQ(preferred_bone_child("Spine1", {"LeftShoulder", "RightShoulder"}), -1);
+  EXPECT_EQ(preferred_bone_child("", {"LeftUpLeg"}), 0);
+  EXPECT_EQ(preferred_bone_child("LeftFoot", {}), -1);
+  // Other children by canonical name, whatever their order.
+  EXPECT_EQ(preferred_bone_child("Head", {"RightEye", "LeftEye", "HeadEnd"}), 2);
+  EXPECT_EQ(preferred_bone_child("LeftFoot", {"LeftToeEnd", "LeftToeBase"}), 1);
+  EXPECT_EQ(preferred_bone_child("LeftFoot", {"LeftToeBase", "LeftToeEnd"}), 0);
+}

@@ -290,6 +290,30 @@ TEST(Metrics, SlidingFootGivesItsDriftAndSpeed) {
   EXPECT_NEAR(r.bone_length_error, 0.0, 1e-15);
 }
 
+TEST(Metrics, HandFidelityIsTheHandToItsEndSite) {
+  // The rig's hands end in End Sites (no fingers): the output's left hand turned 30 degrees about the
+  // forearm's perpendicular, the right one not: hand group 30 and 0 degrees, mean 15; nothing else moves.
+  const double dt = 1.0 / 120;
+  const MeasuredMotion s = measured(40, dt, still);
+  const MeasuredMotion o = measured(40, dt, [](int, double, std::vector<double>& c) { c[rot(LHand, 0)] = 30.0; });
+  ASSERT_EQ(o.hand_end[0].size(), 40u);
+  ScoreOptions opt;
+  opt.time_offset = 0.0;
+  const ScoreResult r = score_motion(s, o, opt);
+  bool seen = false;
+  for (const auto& p : r.pose) {
+    if (p.group != "hand") {
+      EXPECT_NEAR(p.mean_deg, 0.0, 1e-9) << p.group;
+      continue;
+    }
+    seen = true;
+    EXPECT_EQ(p.samples, 80);
+    EXPECT_NEAR(p.mean_deg, 15.0, 1e-9);
+    EXPECT_NEAR(p.p95_deg, 30.0, 1e-9);
+  }
+  EXPECT_TRUE(seen);
+}
+
 TEST(Metrics, DriftIsTheLargestDistanceFromTheRunsFirstFrame) {
   // The output's feet go 0.02 L out along x and come back within the contact: drift 0.02 L, not 0.
   const double dt = 1.0 / 120;

@@ -221,7 +221,9 @@ TEST(MetricsReal, ScoreCommand) {
   ASSERT_EQ(run_cli("score " + walk.string() + " " + out.string() + " --json", &text), 0) << text;
   const nlohmann::json j = nlohmann::json::parse(text);
   EXPECT_NEAR(j["time_offset_s"].get<double>(), 2 * 0.0083333, 1e-12);
-  EXPECT_EQ(j["pose_fidelity"].size(), 7u);
+  ASSERT_EQ(j["pose_fidelity"].size(), 8u);  // DOMAIN 6's groups, hand included
+  EXPECT_EQ(j["pose_fidelity"][5]["group"], "hand");
+  EXPECT_GT(j["pose_fidelity"][5]["samples"].get<int>(), 0);
   EXPECT_EQ(j["outside"][0]["model"], "shipped");
   ASSERT_EQ(run_cli("score " + walk.string() + " " + out.string() + " --time-offset 0.0166666666666667 --no-model", &text), 0);
   EXPECT_NE(text.find("source at k * 0.016667 s + 0.0166667 s (given)"), std::string::npos) << text;

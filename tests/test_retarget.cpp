@@ -4,6 +4,7 @@
 
 #include <ceres/gradient_checker.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +17,13 @@
 #include "vtmotion/kinematics.hpp"
 #include "vtmotion/retarget.hpp"
 #include "vtmotion/retarget_costs.hpp"
+#include "test_data.hpp"
+#include "vtmotion/region_model.hpp"
+#include "vtmotion/region_penalty.hpp"
+#include "vtmotion/humanoid.hpp"
+#include "vtmotion/metrics.hpp"
+#include "vtmotion/filmstrip.hpp"
+#include <algorithm>
 
 namespace fs = std::filesystem;
 using namespace vtmotion;
@@ -174,47 +182,60 @@ TEST(BodyScale, ScalesTheNamedSegmentsOnly) {
   EXPECT_NEAR(b.leg_length / a.leg_length, (1.4 * thigh + 0.8 * shin) / (thigh + shin), 0.01);
 }
 
+// The one contact rule (DOMAIN 6) on cmu-mb/02_01: a foot is in contact when its ankle or toe is;
+// DOMAIN gives alternating contacts of 57% and 41% of frames, the same at 60 and 120 fps.
 TEST(FootContacts, AlternateOnARealWalkAndAgreeAt60Fps) {
   const MotionFile m = walk();
   const HumanoidMapping map = map_humanoid(m.skeleton);
   const BodyMeasures b = body_measures(m.skeleton, map);
+  struct Feet {
+    std::array<std::vector<char>, 2> in_contact;  // per side: ankle or toe
+    std::array<double, 2> share{0, 0};            // of the motion frames
+    std::array<int, 2> runs{0, 0};
+  };
   auto contacts_at = [&](int step) {
-    std::vector<std::string> names = {"LeftFoot", "RightFoot"};
-    std::vector<std::vector<Eigen::Vector3d>> pos(2);
+    const std::vector<std::string> names = {"LeftFoot", "RightFoot", "LeftToeBase", "RightToeBase"};
+    std::vector<std::vector<Eigen::Vector3d>> pos(4);
     std::vector<std::vector<Eigen::Vector3d>> all;
     KinematicsWorkspace<double> ws;
     for (int f = 0; f < m.motion.frame_count; f += step) {
       forward_kinematics(m.skeleton, m.motion.frame(f).data(), ws);
-      pos[0].push_back(ws.world_position[*map.joint_of("LeftFoot")]);
-      pos[1].push_back(ws.world_position[*map.joint_of("RightFoot")]);
+      for (int k = 0; k < 4; ++k) pos[k].push_back(ws.world_position[*map.joint_of(names[k])]);
       all.push_back(ws.world_position);
     }
     std::vector<char> skip(pos[0].size(), 0);
     skip[0] = first_frame_is_added_pose(all, b.body_height) ? 1 : 0;
     EXPECT_EQ(skip[0], 1) << "02_01 starts with the cgspeed T-pose";
-    return detect_foot_contacts(names, {0, 0}, pos, Eigen::Vector3d::UnitY(), b.body_height,
-                                m.motion.frame_time * step, skip, {});
+    const auto c = detect_foot_contacts(names, {0, 0, 1, 1}, pos, Eigen::Vector3d::UnitY(), b.body_height,
+                                        m.motion.frame_time * step, skip, {});
+    Feet feet;
+    const int frames = static_cast<int>(pos[0].size());
+    for (int side = 0; side < 2; ++side) {
+      feet.in_contact[side].assign(static_cast<std::size_t>(frames), 0);
+      for (int f = 0; f < frames; ++f) feet.in_contact[side][f] = c[side].in_contact[f] || c[side + 2].in_contact[f];
+      feet.share[side] = std::count(feet.in_contact[side].begin(), feet.in_contact[side].end(), 1) / double(frames - 1);
+      feet.runs[side] = static_cast<int>(contact_runs(feet.in_contact[side], m.motion.frame_time * step).size());
+    }
+    return feet;
   };
-  const auto c120 = contacts_at(1), c60 = contacts_at(2);
-  std::printf("contacts 120 fps: left %.1f%% (%zu runs), right %.1f%% (%zu runs); 60 fps: %.1f%%, %.1f%%\n",
-              100 * c120[0].share(), c120[0].runs.size(), 100 * c120[1].share(), c120[1].runs.size(),
-              100 * c60[0].share(), 100 * c60[1].share());
+  const Feet c120 = contacts_at(1), c60 = contacts_at(2);
+  std::printf("contacts 120 fps: left %.1f%% (%d runs), right %.1f%% (%d runs); 60 fps: %.1f%%, %.1f%%\n",
+              100 * c120.share[0], c120.runs[0], 100 * c120.share[1], c120.runs[1], 100 * c60.share[0], 100 * c60.share[1]);
+  EXPECT_NEAR(c120.share[0], 0.57, 0.01);
+  EXPECT_NEAR(c120.share[1], 0.41, 0.01);
   for (int k = 0; k < 2; ++k) {
-    EXPECT_GE(c120[k].runs.size(), 2u);
-    EXPECT_GT(c120[k].share(), 0.25);
-    EXPECT_LT(c120[k].share(), 0.75);
-    EXPECT_NEAR(c120[k].share(), c60[k].share(), 0.04);
+    EXPECT_GE(c120.runs[k], 2);
+    EXPECT_NEAR(c120.share[k], c60.share[k], 0.02);
   }
-  // Alternating: at mid-stance of each left run the right foot is mostly off the floor somewhere in it.
+  // Alternating: both feet off the floor in few frames, and each foot alone on it somewhere.
   int frames_both_off = 0;
-  for (std::size_t f = 1; f < c120[0].in_contact.size(); ++f)
-    frames_both_off += !c120[0].in_contact[f] && !c120[1].in_contact[f];
-  EXPECT_LT(frames_both_off, static_cast<int>(0.15 * c120[0].in_contact.size()));
   bool left_only = false, right_only = false;
-  for (std::size_t f = 1; f < c120[0].in_contact.size(); ++f) {
-    left_only |= c120[0].in_contact[f] && !c120[1].in_contact[f];
-    right_only |= !c120[0].in_contact[f] && c120[1].in_contact[f];
+  for (std::size_t f = 1; f < c120.in_contact[0].size(); ++f) {
+    frames_both_off += !c120.in_contact[0][f] && !c120.in_contact[1][f];
+    left_only |= c120.in_contact[0][f] && !c120.in_contact[1][f];
+    right_only |= !c120.in_contact[0][f] && c120.in_contact[1][f];
   }
+  EXPECT_LT(frames_both_off, static_cast<int>(0.15 * c120.in_contact[0].size()));
   EXPECT_TRUE(left_only && right_only);
 }
 
@@ -420,4 +441,230 @@ TEST(Retarget, RefusesANonHumanoidTarget) {
   } catch (const Error& err) {
     EXPECT_NE(std::string(err.what()).find("not a humanoid"), std::string::npos) << err.what();
   }
+}
+
+// The synthetic rigs (tests/data/synthetic) carry 02_01's motion exactly, on other names, rest poses, local
+// axes and an extra root joint (tests/test_fixtures.cpp): retargeting 02_01 onto one of them must give back
+// that rig's own frames, up to where the body stands (the output is scaled about the ground point under
+// the source's hips at the first frame, the rig's frames about the capture's origin: one horizontal shift).
+// With no contacts nothing pulls away from the source's directions: <= 1e-6 H on every mapped joint, every
+// bridge (Bandai Namco's HipJoint_L) and the root joints above the hips, with every method (measured
+// 1e-9 H). Joints the profile does not map below a hand without a mapped finger (Bandai Namco's profile maps
+// no fingers; the fixture has CMU's) turn with the hand, which copies the source's rotation through the
+// reference postures: 0.02 H.
+TEST(Retarget, EveryMethodReproducesTheGroundTruthOfEveryFixtureRig) {
+  const MotionFile src = walk();
+  const RegionModel model = read_region_model(fs::path(VTMOTION_SOURCE_DIR) / "constraints" / "default-model.json");
+  const RegionPenaltyModel fields(model);
+  struct Case {
+    RetargetMethod method;
+    double tolerance_h;
+  };
+  for (const char* rig : {"mixamo_02_01.bvh", "ccbase_02_01.bvh", "daz_02_01.bvh", "bandai_02_01.bvh"}) {
+    const MotionFile target = read_bvh(testing_data::synthetic_file(rig));
+    const HumanoidMapping map = map_humanoid(target.skeleton);
+    const double h = body_measures(target.skeleton, map).body_height;
+    for (const Case c : {Case{RetargetMethod::ik, 1e-6}, Case{RetargetMethod::copy, 1e-6}, Case{RetargetMethod::vt, 1e-6}}) {
+      SCOPED_TRACE(std::string(rig) + " " + std::string(to_string(c.method)));
+      RetargetOptions o;
+      o.method = c.method;
+      o.contacts = false;
+      o.frames = {1, 13, 1};
+      o.model = &model;
+      o.fields = &fields;
+      const RetargetResult r = retarget(src, target, o);
+      ASSERT_EQ(r.motion.frame_count, 12);
+      const int hips = *map.joint_of("Hips");
+      const Eigen::Vector3d shift = positions_of(r.skeleton, r.motion, 0)[hips] - positions_of(target.skeleton, target.motion, 1)[hips];
+      EXPECT_LT(std::abs(shift.y()), 1e-6 * h) << "the shift is horizontal";
+      // The output stands where the source stands: its hips' ground point is the source's.
+      const Eigen::Vector3d src_hips = positions_of(src.skeleton, src.motion, 1)[*map_humanoid(src.skeleton).joint_of("Hips")];
+      const Eigen::Vector3d out_hips = positions_of(r.skeleton, r.motion, 0)[hips];
+      EXPECT_NEAR(out_hips.x(), src_hips.x(), 1e-6 * h);
+      EXPECT_NEAR(out_hips.z(), src_hips.z(), 1e-6 * h);
+      const auto& unmapped = r.summary.target_unmapped;
+      double worst = 0, worst_loose = 0;
+      std::string worst_joint;
+      for (int f = 0; f < 12; ++f) {
+        const auto want = positions_of(target.skeleton, target.motion, f + 1), got = positions_of(r.skeleton, r.motion, f);
+        for (int j = 0; j < target.skeleton.joint_count(); ++j) {
+          // A root joint that stays where the rig's frames hold it (Bandai Namco's joint_Root) is not shifted.
+          const bool body = target.skeleton.in_body(j);
+          const double d = (want[j] + (body ? shift : Eigen::Vector3d::Zero()) - got[j]).norm();
+          const bool loose = body && std::find(unmapped.begin(), unmapped.end(), target.skeleton.joint(j).name) != unmapped.end();
+          if (loose) {
+            worst_loose = std::max(worst_loose, d);
+          } else if (d > worst) {
+            worst = d;
+            worst_joint = target.skeleton.joint(j).name;
+          }
+        }
+      }
+      EXPECT_LT(worst, c.tolerance_h * h) << "worst " << worst / h << " H at " << worst_joint;
+      EXPECT_LT(worst_loose, 0.03 * h);
+      std::printf("%s %s: worst %.3g H at %s; joints without a mapping %.3g H\n", rig, std::string(to_string(c.method)).c_str(),
+                  worst / h, worst_joint.c_str(), worst_loose / h);
+    }
+  }
+}
+
+namespace {
+
+// Median of the angle (degrees) between the source's and the output's hand-to-index-finger directions.
+double median_hand_angle(const MotionFile& src, const RetargetResult& r, int first_frame, const char* side) {
+  const HumanoidMapping ms = map_humanoid(src.skeleton), mo = map_humanoid(r.skeleton);
+  const std::string hand = std::string(side) + "Hand", index = std::string(side) + "HandIndex1";
+  std::vector<double> angles;
+  for (int f = 0; f < r.motion.frame_count; ++f) {
+    const auto a = positions_of(src.skeleton, src.motion, first_frame + f), b = positions_of(r.skeleton, r.motion, f);
+    const Eigen::Vector3d ds = a[*ms.joint_of(index)] - a[*ms.joint_of(hand)];
+    const Eigen::Vector3d dout = b[*mo.joint_of(index)] - b[*mo.joint_of(hand)];
+    angles.push_back(std::atan2(ds.cross(dout).norm(), ds.dot(dout)) * 180 / M_PI);
+  }
+  std::sort(angles.begin(), angles.end());
+  return angles[angles.size() / 2];
+}
+
+}  // namespace
+
+// CC_Base lists R_Thumb1 before R_Index1 under the right hand, the reverse of the left: the hand's bone
+// must aim at the same finger on both sides (it aimed at the thumb on the right, 70 degrees off).
+TEST(Retarget, BothHandsOfCCBaseFollowTheSource) {
+  const fs::path cc = testing_data::data_file("cmu-ccbase/002_01.bvh");
+  if (!fs::exists(cc)) GTEST_SKIP() << "needs ../shared/data/cmu-ccbase (not in the project)";
+  const MotionFile src = walk(), target = read_bvh(cc);
+  RetargetOptions o;
+  o.method = RetargetMethod::ik;
+  o.frames = {1, 25, 1};
+  const RetargetResult r = retarget(src, target, o);
+  const double left = median_hand_angle(src, r, 1, "Left"), right = median_hand_angle(src, r, 1, "Right");
+  std::printf("CC_Base hand to index finger against the source: left %.3f, right %.3f degrees (median)\n", left, right);
+  EXPECT_LT(left, 1.0);
+  EXPECT_LT(right, 1.0);
+}
+
+// A joint above the hips keeps the target's convention, and every joint keeps the target's channel list
+// once written: CC_Base's RL_BoneRoot on the floor under the hips, turned as in the target's frames;
+// Bandai Namco's joint_Root where its frames hold it (the origin), the walk in Hips' position channels.
+TEST(Retarget, RootJointsAndChannelsFollowTheTargetRig) {
+  const fs::path cc = testing_data::data_file("cmu-ccbase/002_01.bvh");
+  const fs::path bandai = fs::path(VTMOTION_SHARED_DIR) / "data" / "bandai-namco" / "dataset-1_walk_normal_001.bvh";
+  if (!fs::exists(cc) || !fs::exists(bandai)) GTEST_SKIP() << "needs ../shared/data (cmu-ccbase, bandai-namco)";
+  const MotionFile src = walk();
+  for (const fs::path& file : {cc, bandai}) {
+    SCOPED_TRACE(file.filename().string());
+    const MotionFile target = read_bvh(file);
+    RetargetOptions o;
+    o.method = RetargetMethod::ik;
+    o.frames = {1, 31, 1};
+    const RetargetResult r = retarget(src, target, o);
+    const MotionFile back = parse_bvh(write_bvh(r.skeleton, r.motion, retarget_write_options()), "out.bvh");
+    ASSERT_EQ(back.skeleton.joint_count(), target.skeleton.joint_count());
+    for (int j = 0; j < target.skeleton.joint_count(); ++j)
+      EXPECT_EQ(back.skeleton.joint(j).channels, target.skeleton.joint(j).channels) << target.skeleton.joint(j).name;
+    // The root relative to the hips: within 5 cm (both files in cm) of where the target's frames put it.
+    const int hips = *map_humanoid(target.skeleton).joint_of("Hips");
+    std::vector<Eigen::Vector3d> want;  // the target's own root - hips, frame by frame (its first 30 frames)
+    for (int f = 0; f < 30; ++f) {
+      const auto p = positions_of(target.skeleton, target.motion, f);
+      want.push_back(p[0] - p[hips]);
+    }
+    double worst = 0;
+    for (int f = 0; f < r.motion.frame_count; ++f) {
+      const auto p = positions_of(back.skeleton, back.motion, f);
+      const Eigen::Vector3d got = p[0] - p[hips];
+      if (file == cc) {
+        // On the floor under the hips: the hips' height below them, nothing across.
+        worst = std::max(worst, (got - want[0]).norm());
+      } else {
+        // Still at the origin where every frame of the target holds it.
+        worst = std::max(worst, (p[0] - positions_of(target.skeleton, target.motion, 0)[0]).norm());
+      }
+    }
+    std::printf("%s: root at most %.3f cm from the target's convention\n", file.filename().string().c_str(), worst);
+    EXPECT_LT(worst, 5.0);
+  }
+}
+
+// One contact rule (foot_contact.hpp): the runs the solver plants are the runs `score` finds on the source.
+TEST(Retarget, ThePlantedRunsAreTheScoringRulesRuns) {
+  const MotionFile src = walk();
+  MotionFile target;
+  target.skeleton = scale_skeleton(src.skeleton, map_humanoid(src.skeleton), parse_scale_spec("all=1.2"));
+  RetargetOptions o;
+  o.method = RetargetMethod::copy;
+  const RetargetResult r = retarget(src, target, o);
+  const MeasuredMotion m = measure_motion(src);
+  const Contacts c = detect_contacts(m);
+  ASSERT_EQ(r.summary.contacts.size(), c.joints.size());
+  int runs = 0;
+  for (std::size_t k = 0; k < c.joints.size(); ++k) {
+    SCOPED_TRACE(c.joints[k].joint);
+    const auto* s = &r.summary.contacts[0];
+    for (const auto& x : r.summary.contacts)
+      if (x.joint == c.joints[k].joint) s = &x;
+    ASSERT_EQ(s->joint, c.joints[k].joint);
+    std::vector<std::pair<int, int>> want;
+    for (const auto& [a, b] : contact_runs(c.joints[k].contact, m.frame_time)) want.emplace_back(a, b + 1);
+    EXPECT_EQ(s->intervals, want);
+    runs += static_cast<int>(want.size());
+  }
+  EXPECT_GE(runs, 4);
+}
+
+// Frames that stop at the iteration cap are counted (the CLI reports them on standard error).
+TEST(Retarget, FramesWithoutConvergenceAreCounted) {
+  const MotionFile src = walk();
+  MotionFile target;
+  target.skeleton = scale_skeleton(src.skeleton, map_humanoid(src.skeleton), parse_scale_spec("thigh=1.4,shin=0.8"));
+  RetargetOptions o;
+  o.method = RetargetMethod::ik;
+  o.frames = {1, 21, 1};
+  o.max_iterations = 1;
+  const RetargetResult r = retarget(src, target, o);
+  const auto it = r.summary.terminations.find("NO_CONVERGENCE");
+  ASSERT_NE(it, r.summary.terminations.end());
+  EXPECT_GT(it->second, 0);
+  EXPECT_EQ(r.summary.unconverged_frames, it->second);
+  EXPECT_EQ(r.summary.max_iterations, 1);
+  o.max_iterations = 50;
+  EXPECT_EQ(retarget(src, target, o).summary.unconverged_frames, 0);
+}
+
+// A value beyond any physical range in a source built in memory is an error naming frame and channel.
+TEST(Retarget, AbsurdSourceValuesAreLocatedErrors) {
+  MotionFile bad = walk();
+  bad.motion.values[static_cast<std::size_t>(7 * bad.motion.channel_count + 1)] = 1e300;
+  try {
+    retarget(bad, walk());
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 7, joint Hips, Yposition (channel 1)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("physical range"), std::string::npos) << e.what();
+  }
+}
+
+// A root joint far from the body (Bandai Namco's joint_Root: its Hips OFFSET is 4.5 m) is not the body:
+// extents, up axes and floors come from the first joint with more than one child.
+TEST(Retarget, TheBodyStartsBelowAFarRoot) {
+  const MotionFile fixture = read_bvh(testing_data::synthetic_file("bandai_02_01.bvh"));
+  std::vector<Joint> joints = fixture.skeleton.joints();
+  const double near = Skeleton(joints).rest_height();
+  joints[1].offset = Eigen::Vector3d(0.847027, 93.984, -452.225);  // the dataset's Hips OFFSET
+  const Skeleton far(joints);
+  EXPECT_EQ(far.body_root(), 1);  // Hips
+  EXPECT_FALSE(far.in_body(0));
+  EXPECT_TRUE(far.in_body(far.joint_count() - 1));
+  EXPECT_DOUBLE_EQ(far.rest_height(), near);  // was the 452 of the root's distance
+  // Retargeted onto that rig, the figure stands up in a filmstrip (it lay along Z).
+  MotionFile target = fixture;
+  target.skeleton = far;
+  RetargetOptions o;
+  o.method = RetargetMethod::ik;
+  o.frames = {1, 9, 1};
+  const RetargetResult r = retarget(walk(), target, o);
+  EXPECT_EQ(draw_filmstrip(r.skeleton, r.motion, {}).up_axis, 1);
+  // A chain without a branch is all body.
+  std::vector<Joint> chain(joints.begin(), joints.begin() + 1);
+  EXPECT_EQ(Skeleton(chain).body_root(), 0);
 }

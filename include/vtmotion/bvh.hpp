@@ -66,6 +66,11 @@ struct BvhWriteOptions {
   std::optional<EulerOrder> order;  // rewrite every joint's rotation in this order
   bool sanitize_names = false;      // replace ':' and '.' (three.js cannot bind them) with '_'
   FrameRange frames{};              // frames to write
+  // Every joint with position channels keeps them, varying or not, so that a file written for a rig has the
+  // rig's own channel list (Bandai Namco: every joint has six). Where they do not vary the OFFSET is kept
+  // too (the rig's own layout: readers that replace OFFSET by the channels, Blender, Assimp and ours, read
+  // it right; three.js adds them and doubles such bones, as on the rig's own files).
+  bool keep_position_channels = false;
 };
 
 // Writes a BVH that Blender, Assimp and three.js all load: root with 6 channels (position first,

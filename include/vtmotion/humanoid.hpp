@@ -72,6 +72,15 @@ bool is_zero_length(const Skeleton& skeleton, int joint, double tolerance);
 // Per joint: true when zero-length (roots are never zero-length).
 std::vector<bool> zero_length_joints(const Skeleton& skeleton);
 
+// The child a joint's bone points to (DOMAIN.md sections 4 and 6), among the canonical names of its
+// mapped children; never dependent on the order a file lists them in. A child on no side first (the spine's
+// next joint before the shoulders, the hips' spine before the thighs); for a joint on a side, the fingers in
+// the order middle, index, finger base, ring, little, thumb (a hand points to its middle or index finger's
+// first joint), then the other children by canonical name; a joint on no side whose children are all on a
+// side (a chest carrying only the two shoulders) has none unless it has one child. Ties among children on
+// no side go by canonical name. Returns an index into `children`, or -1.
+int preferred_bone_child(std::string_view joint, const std::vector<std::string>& children);
+
 // The built-in profile of that name ("cmu-mb", ...) or nullptr.
 const RigProfile* find_builtin_profile(std::string_view name);
 // Parses a profile from JSON text (format as read_profile). Throws ParseError.

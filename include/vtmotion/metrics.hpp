@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "vtmotion/bvh.hpp"
+#include "vtmotion/foot_contact.hpp"
 #include "vtmotion/humanoid.hpp"
 #include "vtmotion/region_model.hpp"
 #include "vtmotion/skeleton.hpp"
@@ -32,12 +33,8 @@ inline constexpr double kNotMeasured = std::numeric_limits<double>::quiet_NaN();
 // ---------------------------------------------------------------------------------------------
 // Thresholds of DOMAIN 6.
 
-struct ContactThresholds {
-  double height = 0.05;          // in H above the floor of the joint type
-  double speed = 0.2;            // in H per second
-  double floor_percentile = 5;   // the floor of a joint type: this percentile of its heights, both feet pooled
-};
-inline constexpr double kRunMergeGapSeconds = 0.05;  // contact runs split by shorter gaps are one run
+// The contact rule's thresholds (foot_contact.hpp: one rule for the solver, score, view and summaries).
+using ContactThresholds = FootContactOptions;
 
 // ---------------------------------------------------------------------------------------------
 // A motion file prepared for measuring.
@@ -73,6 +70,8 @@ struct MeasuredMotion {
   // Per side (0 left, 1 right), per frame: the lowest height (along up) of the foot and everything below
   // it (toes, end sites).
   std::array<std::vector<double>, 2> sole_height;
+  // Per side, per frame: the world position of the hand's first End Site (empty when it has none).
+  std::array<std::vector<Eigen::Vector3d>, 2> hand_end;
   // Canonical joint indices (-1 when not mapped).
   int hips = -1, head = -1, neck = -1, spine1 = -1;
   std::array<int, 2> upleg{-1, -1}, leg{-1, -1}, ankle{-1, -1}, toe{-1, -1}, arm{-1, -1}, forearm{-1, -1},
@@ -116,13 +115,11 @@ struct Contacts {
   std::array<std::vector<char>, 2> foot;              // per side: ankle or toe in contact
   std::array<double, 2> foot_share{0, 0};             // share of the motion frames
 };
-// A foot joint is in contact when its height above its type's floor is below 0.05 H and its speed (3-D,
-// central differences over the motion frames) is below 0.2 H/s.
+// The contact rule of DOMAIN 6 (detect_foot_contacts) on the motion's ankles and toes, the frames before
+// first_frame left out.
 Contacts detect_contacts(const MeasuredMotion& motion, const ContactThresholds& thresholds = {});
 
-// Runs of true flags (first, last frame inclusive), merged across gaps shorter than max_gap_seconds.
-std::vector<std::pair<int, int>> contact_runs(const std::vector<char>& flags, double frame_time,
-                                              double max_gap_seconds = kRunMergeGapSeconds);
+// Runs of contact flags: contact_runs (foot_contact.hpp).
 
 // Plant drift and sliding of one motion over given contact flags (frames of that motion).
 struct PlantFigures {
@@ -166,7 +163,7 @@ struct MotionSummary {
 };
 
 struct BoneGroupFidelity {
-  std::string group;  // thigh, shin, foot, upper arm, forearm, spine, neck-head
+  std::string group;  // thigh, shin, foot, upper arm, forearm, hand, spine, neck-head
   int samples = 0;    // bone-frames
   double mean_deg = kNotMeasured, p95_deg = kNotMeasured;
 };

@@ -53,8 +53,9 @@ struct RetargetOptions {
   // The hips' goal height above the floor is the source's own, not scaled by the leg-length ratio (a goal
   // that pulls against the body's proportions: a longer-legged body must bend its knees).
   bool root_height_from_source = false;
-  double contact_fade_weight = 0.1;  // share of the contact weight at a run's boundary in that fade
-  double contact_ramp_s = 0.15;  // around a contact the foot's goal fades from the plant back to its own path over this time
+  // Around a contact the foot's goal blends from the plant back to its own path, and its weight fades, over
+  // this time (C2, zero velocity at the plant).
+  double contact_ramp_s = 0.15;
   FrameRange frames{};           // source frames to retarget (the output has one frame per source frame)
   const RigProfile* source_profile = nullptr;
   const RigProfile* target_profile = nullptr;
@@ -76,8 +77,6 @@ struct FootContactSummary {
   double share = 0;         // of the motion frames
   int runs = 0;
   std::vector<std::pair<int, int>> intervals;  // the source's contact runs, [begin, end) in output frames
-  double drift_mean_l = 0, drift_max_l = 0;  // output plant drift over the runs, in target leg lengths
-  double speed_mean_h = 0;  // output speed during contact frames, target heights per second
 };
 
 struct RetargetSummary {
@@ -85,6 +84,9 @@ struct RetargetSummary {
   std::string source_profile, target_profile;
   std::vector<std::pair<std::string, std::string>> mapped;  // (target joint, source joint) pairs
   std::vector<std::string> target_unmapped;                 // target joints that keep their rest rotation
+  // Target joints without a source counterpart between mapped ones (Bandai Namco's HipJoint_L), turned so
+  // that the mapped joints below them land where the source puts them.
+  std::vector<std::string> target_bridges;
   double leg_ratio = 1;                                     // target L / source L
   double source_height = 0, target_height = 0;              // H, file units
   bool added_pose_frame = false;                            // the source's frame 0 is an added T-pose
@@ -94,6 +96,8 @@ struct RetargetSummary {
   int frames = 0;
   int solver_iterations = 0;                                // summed over frames
   std::map<std::string, int> terminations;                  // Ceres termination type -> frames
+  int unconverged_frames = 0;  // frames whose solve stopped at max_iterations without converging
+  int max_iterations = 0;      // the cap they hit
   double seconds_solve = 0, seconds_total = 0;
   int feasibility_terms = 0;
 };
@@ -108,5 +112,13 @@ struct RetargetResult {
 // pose is not a posture). Throws Error listing what could not be matched for an unmappable or
 // non-humanoid source or target, a target root without position channels, NaN in the source.
 RetargetResult retarget(const MotionFile& source, const MotionFile& target, const RetargetOptions& options = {});
+
+// How a result is written so that it drops into the target rig: every joint keeps the target's channel
+// list (position channels included, varying or not).
+inline BvhWriteOptions retarget_write_options() {
+  BvhWriteOptions o;
+  o.keep_position_channels = true;
+  return o;
+}
 
 }  // namespace vtmotion

@@ -55,7 +55,14 @@ class Skeleton {
   std::optional<EulerOrder> rotation_order(int i) const;
   // Rest (all channels zero, offsets only) world positions of joints.
   std::vector<Eigen::Vector3d> rest_positions() const;
-  // Highest minus lowest rest point along Y including end sites... along the axis of largest extent.
+  // The joint where the body starts: the root, or, below a chain of joints with one child each above it
+  // (Bandai Namco's joint_Root, CC_Base's RL_BoneRoot: root joints that may lie far from the body), the
+  // first joint with more than one child (the root for a chain without a branch). Extents, up axes and floors are the body's, never a far
+  // root's.
+  int body_root() const;
+  // Whether a joint is the body root or below it.
+  bool in_body(int joint) const;
+  // Largest extent of the body's rest points (body_root and below, end sites included) along an axis.
   double rest_height() const;
 
  private:

@@ -33,6 +33,8 @@ const std::vector<Metric>& table_metrics() {
       {"pose_shin_mean_deg", "pose fidelity, shin", "degrees", 2, 1, true, 0.05},
       {"pose_upper_arm_mean_deg", "pose fidelity, upper arm", "degrees", 2, 1, true, 0.05},
       {"pose_forearm_mean_deg", "pose fidelity, forearm", "degrees", 2, 1, true, 0.05},
+      {"pose_hand_mean_deg", "pose fidelity, hand", "degrees", 2, 1, true, 0.05},
+      {"pose_foot_mean_deg", "pose fidelity, foot", "degrees", 2, 1, true, 0.05},
       {"pose_spine_mean_deg", "pose fidelity, spine", "degrees", 2, 1, true, 0.05},
       {"hands_error_mean_H", "hands error, mean", "H", 4, 1, true, 0.0001},
       {"bone_length_error_H", "bone length error", "H", 5, 1, true, 0.00001},
@@ -185,8 +187,8 @@ BenchReport bench_report(const std::vector<BenchRow>& input_rows, const BenchRep
     md += "### Verdicts\n\n";
     for (const char* c : {"drift_mean_L", "floor_offset_abs_H", "penetration_max_H"})
       md += verdict(pooled, {body}, "commercial", "vt", "commercial", metric(c));
-    for (const char* c : {"pose_thigh_mean_deg", "pose_shin_mean_deg", "pose_upper_arm_mean_deg", "pose_forearm_mean_deg",
-                          "pose_spine_mean_deg"})
+    for (const char* c : {"pose_thigh_mean_deg", "pose_shin_mean_deg", "pose_foot_mean_deg", "pose_upper_arm_mean_deg",
+                          "pose_forearm_mean_deg", "pose_hand_mean_deg", "pose_spine_mean_deg"})
       md += verdict(pooled, {body}, "commercial", "vt", "commercial", metric(c), true);
     md += "\n### Per trial\n\n| trial | method | drift (L) | max penetration (H) | floor offset (H) | thigh | shin | upper arm | "
           "forearm | newly outside (%) | time offset (s) | heading (deg) | contacts L/R | note |\n"

@@ -97,7 +97,7 @@ BenchRow run_case(const BenchOptions& o, const BenchCase& c, const Judges& judge
       scored = o.out_dir / rel;
       row.output = rel.generic_string();
       fs::create_directories(scored.parent_path());
-      write_text_file_atomic(scored, write_bvh(r.skeleton, r.motion));
+      write_text_file_atomic(scored, write_bvh(r.skeleton, r.motion, retarget_write_options()));
       so.time_offset = 0.0;  // one output frame per source frame, same frame time
     }
     so.target = &target_skeleton;

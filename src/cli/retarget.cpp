@@ -16,6 +16,7 @@
 #include "vtmotion/check.hpp"
 #include "vtmotion/filmstrip.hpp"
 #include "vtmotion/learn.hpp"
+#include "vtmotion/metrics.hpp"
 #include "vtmotion/retarget.hpp"
 #include "vtmotion/view_page.hpp"
 
@@ -31,7 +32,8 @@ struct RetargetArgs {
 };
 
 nlohmann::json summary_json(const RetargetResult& r, const std::string& source, const std::string& output,
-                            const CheckResult* before, const CheckResult* after, FrameRange range) {
+                            const CheckResult* before, const CheckResult* after, FrameRange range,
+                            const std::optional<ScoreResult>& score, const std::string& score_error) {
   const RetargetSummary& s = r.summary;
   nlohmann::json j;
   j["source"] = source;
@@ -52,6 +54,7 @@ nlohmann::json summary_json(const RetargetResult& r, const std::string& source, 
   auto& m = j["mapped"] = nlohmann::json::array();
   for (const auto& [t, src] : s.mapped) m.push_back({{"target", t}, {"source", src}});
   j["target_unmapped"] = s.target_unmapped;
+  j["target_bridges"] = s.target_bridges;
   j["term_cost"] = s.term_cost;
   auto& c = j["contacts"] = nlohmann::json::array();
   for (const auto& fc : s.contacts)
@@ -60,10 +63,7 @@ nlohmann::json summary_json(const RetargetResult& r, const std::string& source, 
                  {"frames", fc.frames},
                  {"share", fc.share},
                  {"runs", fc.runs},
-                 {"intervals", fc.intervals},
-                 {"plant_drift_mean_L", fc.drift_mean_l},
-                 {"plant_drift_max_L", fc.drift_max_l},
-                 {"speed_mean_H_per_s", fc.speed_mean_h}});
+                 {"intervals", fc.intervals}});
   auto share = [](const CheckResult& cr) {
     long long out = 0, all = 0;
     for (const auto& jc : cr.joints) {
@@ -83,8 +83,12 @@ nlohmann::json summary_json(const RetargetResult& r, const std::string& source, 
       per[jc.joint] = {{"source", src}, {"output", jc.outside_share}};
     }
   }
+  // The figures of `vtmotion score` on the written file (the same code, the same contact rule).
+  if (score) j["score"] = nlohmann::json::parse(score_json(*score));
+  else j["score_error"] = score_error;
   j["solver_iterations"] = s.solver_iterations;
   j["terminations"] = s.terminations;
+  j["unconverged_frames"] = s.unconverged_frames;
   j["feasibility_terms"] = s.feasibility_terms;
   j["seconds_solve"] = s.seconds_solve;
   j["seconds_total"] = s.seconds_total;
@@ -192,7 +196,7 @@ int run_one(const RetargetArgs& a, const std::vector<std::string>& inputs, const
     std::fflush(stderr);
   };
   RetargetResult r = retarget(source, target, opt);
-  BvhWriteOptions wo;
+  const BvhWriteOptions wo = retarget_write_options();
   const std::string bvh = write_bvh(r.skeleton, r.motion, wo);
   std::optional<CheckResult> before, after;
   if (model) {
@@ -221,31 +225,45 @@ int run_one(const RetargetArgs& a, const std::vector<std::string>& inputs, const
     after = check_motion(produced, *model, co);
   }
   const FrameRange range = resolve(opt.frames, source.motion.frame_count);
+  // The summary's figures: the scoring code on the written file against the source.
+  std::optional<ScoreResult> score;
+  std::string score_error;
+  try {
+    ScoreOptions so;
+    so.time_offset = range.begin * source.motion.frame_time;
+    so.source.profile = opt.source_profile;
+    so.output.profile = opt.target_profile;
+    score = score_motion(measure_motion(source), measure_motion(parse_bvh(bvh, output)), so);
+  } catch (const std::exception& e) {
+    score_error = e.what();
+  }
   // The page is made before anything is written, so a failure leaves no output.
   const std::string page = a.view.empty() ? std::string() : view_page(a, source, r, range, inputs.back(), output, model);
   write_output(output, bvh);
-  const nlohmann::json j =
-      summary_json(r, inputs.back(), output, before ? &*before : nullptr, after ? &*after : nullptr, range);
+  const nlohmann::json j = summary_json(r, inputs.back(), output, before ? &*before : nullptr, after ? &*after : nullptr,
+                                        range, score, score_error);
   if (!a.summary.empty() && summary_text) *summary_text = j.dump(2) + "\n";
   if (!a.filmstrip.empty())
     write_output(a.filmstrip, side_by_side(source, r, range, "source: " + inputs.back(), a.method + ": " + output));
   if (!a.view.empty()) write_output(a.view, page);
-  // One line for people.
-  double drift = 0, speed = 0;
-  int n = 0;
-  for (const auto& c : r.summary.contacts)
-    if (c.runs) {
-      drift += c.drift_mean_l;
-      speed += c.speed_mean_h;
-      ++n;
-    }
-  std::cout << fmt::format("{} -> {}: {} frames, {} ({} -> {} profile), plant drift {:.4f} L, contact speed {:.4f} H/s",
-                           inputs.back(), output, r.summary.frames, r.summary.method, r.summary.source_profile,
-                           r.summary.target_profile, n ? drift / n : 0.0, n ? speed / n : 0.0);
+  // One line for people, the figures from the scoring code on the written file.
+  std::cout << fmt::format("{} -> {}: {} frames, {} ({} -> {} profile)", inputs.back(), output, r.summary.frames,
+                           r.summary.method, r.summary.source_profile, r.summary.target_profile);
+  if (score)
+    std::cout << fmt::format(", plant drift {:.4f} L (max {:.4f}), contact speed {:.4f} H/s, jerk ratio {:.2f}",
+                             score->output_plant.drift_mean, score->output_plant.drift_max,
+                             score->output_plant.sliding_mean, score->jerk_ratio);
+  else
+    std::cout << " (not scored: " << score_error << ")";
   if (before && after)
     std::cout << fmt::format(", outside {:.2f}% -> {:.2f}%", 100 * j["outside_share_source"].get<double>(),
                              100 * j["outside_share_output"].get<double>());
+  if (r.summary.unconverged_frames > 0)
+    std::cout << fmt::format(", {} frames not converged", r.summary.unconverged_frames);
   std::cout << fmt::format(", {:.0f} frames/s\n", j["frames_per_second"].get<double>());
+  if (r.summary.unconverged_frames > 0)
+    std::cerr << fmt::format("warning: {}: {} of {} frames stopped at the iteration cap ({}) without converging\n",
+                             output, r.summary.unconverged_frames, r.summary.frames, r.summary.max_iterations);
   return 0;
 }
 

@@ -93,11 +93,27 @@ std::vector<Eigen::Vector3d> Skeleton::rest_positions() const {
   return p;
 }
 
+int Skeleton::body_root() const {
+  int j = 0;
+  while (j < joint_count() && children_[j].size() == 1) j = children_[j][0];
+  // A chain without a branch (no body to tell apart): all of it.
+  return j < joint_count() && !children_[j].empty() ? j : 0;
+}
+
+bool Skeleton::in_body(int joint) const {
+  const int b = body_root();
+  for (int j = joint; j >= 0; j = parent(j))
+    if (j == b) return true;
+  return false;
+}
+
 double Skeleton::rest_height() const {
   const auto p = rest_positions();
   if (p.empty()) return 0.0;
-  Eigen::Vector3d lo = p[0], hi = p[0];
+  const int b = body_root();
+  Eigen::Vector3d lo = p[b], hi = p[b];
   for (size_t i = 0; i < p.size(); ++i) {
+    if (!in_body(static_cast<int>(i))) continue;
     lo = lo.cwiseMin(p[i]);
     hi = hi.cwiseMax(p[i]);
     for (const auto& e : joints_[i].end_sites) {

@@ -78,6 +78,41 @@ std::string mirrored_canonical(std::string_view c) {
 
 Side side_of_name(std::string_view name) { return split_name(name).side; }
 
+namespace {
+bool canonical_on_side(std::string_view c) { return c.rfind("Left", 0) == 0 || c.rfind("Right", 0) == 0; }
+std::string_view without_side(std::string_view c) {
+  if (c.rfind("Left", 0) == 0) return c.substr(4);
+  if (c.rfind("Right", 0) == 0) return c.substr(5);
+  return c;
+}
+// Rank of a child on a side: fingers first in the order of DOMAIN 6, everything else after them.
+int sided_child_rank(std::string_view c) {
+  constexpr std::string_view kFingers[] = {"HandMiddle1", "HandIndex1", "FingerBase", "HandRing1", "HandPinky1",
+                                           "HandThumb1"};
+  const std::string_view stem = without_side(c);
+  for (int r = 0; r < static_cast<int>(std::size(kFingers)); ++r)
+    if (stem == kFingers[r]) return r;
+  return static_cast<int>(std::size(kFingers));
+}
+}  // namespace
+
+int preferred_bone_child(std::string_view joint, const std::vector<std::string>& children) {
+  int best = -1;
+  auto better = [&](int a, int b) {  // is child a preferred over child b
+    const bool sa = canonical_on_side(children[a]), sb = canonical_on_side(children[b]);
+    if (sa != sb) return !sa;
+    if (sa) {
+      const int ra = sided_child_rank(children[a]), rb = sided_child_rank(children[b]);
+      if (ra != rb) return ra < rb;
+    }
+    return children[a] < children[b];
+  };
+  for (int i = 0; i < static_cast<int>(children.size()); ++i)
+    if (best < 0 || better(i, best)) best = i;
+  if (best >= 0 && children.size() > 1 && !canonical_on_side(joint) && canonical_on_side(children[best])) return -1;
+  return best;
+}
+
 std::optional<int> HumanoidMapping::joint_of(std::string_view canonical) const {
   for (size_t i = 0; i < canonical_of_joint.size(); ++i)
     if (canonical_of_joint[i] == canonical) return static_cast<int>(i);

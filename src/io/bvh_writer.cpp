@@ -23,7 +23,8 @@ struct OutJoint {
   std::string name;
   EulerOrder order = EulerOrder::ZYX;
   bool copy_rotation = false;     // the input has exactly these 3 rotation channels in this order
-  bool write_position = false;    // 6 channels, OFFSET 0
+  bool write_position = false;    // 6 channels
+  bool zero_offset = false;       // OFFSET 0 (the root, and joints whose position channels vary)
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
 };
 
@@ -71,7 +72,7 @@ std::string write_bvh(const Skeleton& skeleton, const Motion& motion, const BvhW
     o.copy_rotation = l.rotation_count == 3 && *skeleton.rotation_order(i) == o.order;
     o.offset = j.offset;
     if (j.parent < 0) {
-      o.write_position = true;
+      o.write_position = o.zero_offset = true;
     } else if (l.has_position()) {
       // Keep position channels only where they vary over the written frames.
       // No frames written (a 0-frame motion has no row to read): keep the OFFSET.
@@ -83,7 +84,8 @@ std::string write_bvh(const Skeleton& skeleton, const Motion& motion, const BvhW
           break;
         }
       }
-      o.write_position = varies;
+      o.write_position = varies || options.keep_position_channels;
+      o.zero_offset = varies;
       if (!varies) o.offset = first;
     }
   }
@@ -111,7 +113,7 @@ std::string write_bvh(const Skeleton& skeleton, const Motion& motion, const BvhW
     s += "{\n";
     indent(s, d + 1);
     s += "OFFSET ";
-    const Eigen::Vector3d off = o.write_position ? Eigen::Vector3d::Zero() : o.offset;
+    const Eigen::Vector3d off = o.zero_offset ? Eigen::Vector3d::Zero() : o.offset;
     for (int a = 0; a < 3; ++a) {
       if (a) s += ' ';
       append_number(s, off[a]);

@@ -30,8 +30,6 @@ inline std::string fixed(double v, int decimals) {
 
 namespace vtmotion::metrics_detail {
 
-Eigen::Vector3d joint_velocity(const MeasuredMotion& m, int joint, int f);
-
 // A source time as a pair of frames: (1 - a) * frame i + a * frame i + 1 (i + 1 clamped to the last).
 struct SourceSample {
   int i = 0;

@@ -155,6 +155,10 @@ MeasuredMotion measure_motion(MotionFile file, const MeasureOptions& options) {
       m.positions[static_cast<std::size_t>(f) * n + j] = p;
     }
     for (int s = 0; s < 2; ++s)
+      if (m.hand[s] >= 0 && !sk.joint(m.hand[s]).end_sites.empty())
+        m.hand_end[s].push_back(ws.world_position[m.hand[s]] +
+                                ws.world_from_joint_rotation[m.hand[s]] * sk.joint(m.hand[s]).end_sites[0]);
+    for (int s = 0; s < 2; ++s)
       for (int j : foot_points[s]) {
         foot_all[s].push_back(ws.world_position[j]);
         for (const auto& e : sk.joint(j).end_sites) foot_all[s].push_back(ws.world_position[j] + ws.world_from_joint_rotation[j] * e);
@@ -205,6 +209,8 @@ MeasuredMotion measure_motion(MotionFile file, const MeasureOptions& options) {
   if (add && shift.norm() > 0) {
     m.root_offset_added = true;
     for (auto& p : m.positions) p += shift;
+    for (int s = 0; s < 2; ++s)
+      for (auto& p : m.hand_end[s]) p += shift;
     for (int s = 0; s < 2; ++s)
       for (double& h : m.sole_height[s]) h += shift.dot(up);
     Motion& mv = m.file.motion;

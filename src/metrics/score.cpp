@@ -78,16 +78,48 @@ struct BonePair {
   const char* parent;
   const char* child;
 };
-const char* const kGroups[] = {"thigh", "shin", "foot", "upper arm", "forearm", "spine", "neck-head"};
+const char* const kGroups[] = {"thigh", "shin", "foot", "upper arm", "forearm", "hand", "spine", "neck-head"};
+constexpr int kHandGroup = 5;
 const BonePair kBones[] = {{0, "LeftUpLeg", "LeftLeg"},   {0, "RightUpLeg", "RightLeg"},  {1, "LeftLeg", "LeftFoot"},
                            {1, "RightLeg", "RightFoot"},  {2, "LeftFoot", "LeftToeBase"}, {2, "RightFoot", "RightToeBase"},
                            {3, "LeftArm", "LeftForeArm"}, {3, "RightArm", "RightForeArm"}, {4, "LeftForeArm", "LeftHand"},
-                           {4, "RightForeArm", "RightHand"}, {5, "Hips", "Spine1"},        {6, "Neck", "Head"}};
+                           {4, "RightForeArm", "RightHand"}, {6, "Hips", "Spine1"},        {7, "Neck", "Head"}};
 
+// A bone's end: a joint, or (child -1) the hand's End Site of that side (MeasuredMotion::hand_end).
 struct MappedBone {
   int group;
   int src_parent, src_child, out_parent, out_child;
+  int side = -1;
 };
+
+// The hand's bone (DOMAIN 6): hand to its middle, else index finger's first joint, else the finger base,
+// whichever both rigs have; else each rig's first of those, or its hand's End Site.
+void add_hand_bones(const MeasuredMotion& s, const MeasuredMotion& o, std::vector<MappedBone>& out) {
+  const char* side_name[2] = {"Left", "Right"};
+  const char* tips[] = {"HandMiddle1", "HandIndex1", "FingerBase"};
+  for (int side = 0; side < 2; ++side) {
+    if (s.hand[side] < 0 || o.hand[side] < 0) continue;
+    auto tip_of = [&](const MeasuredMotion& m, const char* t) { return m.mapping.joint_of(std::string(side_name[side]) + t); };
+    int sc = -2, oc = -2;  // -2: none yet
+    for (const char* t : tips)
+      if (tip_of(s, t) && tip_of(o, t)) {
+        sc = *tip_of(s, t);
+        oc = *tip_of(o, t);
+        break;
+      }
+    auto own = [&](const MeasuredMotion& m) {
+      for (const char* t : tips)
+        if (tip_of(m, t)) return *tip_of(m, t);
+      return m.hand_end[side].empty() ? -2 : -1;
+    };
+    if (sc == -2) {
+      sc = own(s);
+      oc = own(o);
+    }
+    if (sc == -2 || oc == -2) continue;
+    out.push_back({kHandGroup, s.hand[side], sc, o.hand[side], oc, side});
+  }
+}
 
 std::vector<MappedBone> mapped_bones(const MeasuredMotion& s, const MeasuredMotion& o) {
   std::vector<MappedBone> out;
@@ -96,7 +128,18 @@ std::vector<MappedBone> mapped_bones(const MeasuredMotion& s, const MeasuredMoti
     const auto op = o.mapping.joint_of(b.parent), oc = o.mapping.joint_of(b.child);
     if (sp && sc && op && oc) out.push_back({b.group, *sp, *sc, *op, *oc});
   }
+  add_hand_bones(s, o, out);
   return out;
+}
+
+// Where a bone ends at output frame k (a joint, or the hand's End Site).
+Eigen::Vector3d bone_end(const MeasuredMotion& m, int frame, int child, int side) {
+  return child >= 0 ? m.position(frame, child) : m.hand_end[side][frame];
+}
+Eigen::Vector3d bone_end_at(const MeasuredMotion& m, const SourceSample& smp, int child, int side) {
+  if (child >= 0) return position_at(m, smp, child);
+  if (smp.a == 0) return m.hand_end[side][smp.i];
+  return (1.0 - smp.a) * m.hand_end[side][smp.i] + smp.a * m.hand_end[side][smp.i + 1];
 }
 
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -140,8 +183,8 @@ PoseAngles pose_angles(const MeasuredMotion& s, const MeasuredMotion& o, const s
     const int k = tb.first + r;
     const SourceSample& smp = tb.samples[r];
     for (const auto& b : bones) {
-      const Eigen::Vector3d ds = position_at(s, smp, b.src_child) - position_at(s, smp, b.src_parent);
-      const Eigen::Vector3d dout = src_from_out * (o.position(k, b.out_child) - o.position(k, b.out_parent));
+      const Eigen::Vector3d ds = bone_end_at(s, smp, b.src_child, b.side) - position_at(s, smp, b.src_parent);
+      const Eigen::Vector3d dout = src_from_out * (bone_end(o, k, b.out_child, b.side) - o.position(k, b.out_parent));
       if (!(ds.norm() > 0) || !(dout.norm() > 0)) continue;
       const double a = angle_deg(ds, dout);
       p.per_group[b.group].push_back(a);

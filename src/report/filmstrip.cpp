@@ -28,9 +28,13 @@ const char* view_name(FilmstripView v) { return v == FilmstripView::Front ? "fro
 }  // namespace
 
 int up_axis_of(const Skeleton& skeleton, const Eigen::Vector3d* posed_extent) {
-  std::vector<Eigen::Vector3d> rest = skeleton.rest_positions();
-  for (int i = 0; i < skeleton.joint_count(); ++i)
-    for (const auto& e : skeleton.joint(i).end_sites) rest.push_back(rest[i] + e);
+  const std::vector<Eigen::Vector3d> all = skeleton.rest_positions();
+  std::vector<Eigen::Vector3d> rest;  // the body's points (never a far root's)
+  for (int i = 0; i < skeleton.joint_count(); ++i) {
+    if (!skeleton.in_body(i)) continue;
+    rest.push_back(all[i]);
+    for (const auto& e : skeleton.joint(i).end_sites) rest.push_back(all[i] + e);
+  }
   const Eigen::Vector3d r = extent_of(rest.data(), rest.size());
   int tallest = 1;
   for (int axis : {0, 2})
@@ -90,6 +94,9 @@ Filmstrip draw_filmstrip(const Skeleton& sk, const Motion& motion, const Filmstr
   int end_count = 0;
   for (int i = 0; i < n; ++i) end_count += static_cast<int>(sk.joint(i).end_sites.size());
   if (!options.end_sites) end_count = 0;
+  std::vector<char> body_end;  // per end-site point: its joint is in the body (Skeleton::in_body)
+  for (int i = 0; i < n && end_count > 0; ++i)
+    for (size_t k = 0; k < sk.joint(i).end_sites.size(); ++k) body_end.push_back(sk.in_body(i));
 
   // World points of every shown frame: joints first, then end sites.
   const int per_frame = n + end_count;
@@ -156,7 +163,7 @@ Filmstrip draw_filmstrip(const Skeleton& sk, const Motion& motion, const Filmstr
       shown.clear();
       const Eigen::Vector3d* row = points.data() + static_cast<size_t>(c) * per_frame;
       for (int k = 0; k < per_frame; ++k)
-        if (drawn[k]) shown.push_back(row[k]);
+        if (drawn[k] && (k >= n ? body_end[k - n] : sk.in_body(k))) shown.push_back(row[k]);
       posed_extent += extent_of(shown.data(), shown.size()) / columns;
     }
   }

@@ -295,6 +295,7 @@ double floor_height(const Skeleton& sk, const Motion& m, int up) {
     forward_kinematics(sk, m.frame(f).data(), ws);
     double lo = std::numeric_limits<double>::infinity();
     for (int j = 0; j < sk.joint_count(); ++j) {
+      if (!sk.in_body(j)) continue;  // a far root is not the floor
       lo = std::min(lo, ws.world_position[j][up]);
       for (const auto& e : sk.joint(j).end_sites) lo = std::min(lo, (ws.world_position[j] + ws.world_from_joint_rotation[j] * e)[up]);
     }
@@ -315,10 +316,11 @@ int posed_up_axis(const Skeleton& sk, const Motion& m) {
   const int step = std::max(1, m.frame_count / 100);
   for (int f = 0; f < m.frame_count; f += step, ++n) {
     forward_kinematics(sk, m.frame(f).data(), ws);
-    Eigen::Vector3d lo = ws.world_position[0], hi = lo;
-    for (const auto& p : ws.world_position) {
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
+    Eigen::Vector3d lo = ws.world_position[sk.body_root()], hi = lo;
+    for (int j = 0; j < sk.joint_count(); ++j) {
+      if (!sk.in_body(j)) continue;  // the body's extent, never a far root's
+      lo = lo.cwiseMin(ws.world_position[j]);
+      hi = hi.cwiseMax(ws.world_position[j]);
     }
     sum += hi - lo;
   }

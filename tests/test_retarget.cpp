@@ -23,6 +23,8 @@
 #include "vtmotion/humanoid.hpp"
 #include "vtmotion/metrics.hpp"
 #include "vtmotion/filmstrip.hpp"
+#include <nlohmann/json.hpp>
+#include <unistd.h>
 #include <algorithm>
 
 namespace fs = std::filesystem;
@@ -389,6 +391,44 @@ TEST(Retarget, BadInputsGiveClearErrors) {
   RetargetOptions o;
   o.method = RetargetMethod::vt;
   EXPECT_THROW(retarget(m, m, o), Error);
+}
+
+// The summary's figures are those of `vtmotion score` on the written file (the same code), and frames
+// without convergence are reported on standard error (02_01 onto the knee-shift body leaves a few).
+TEST(RetargetCli, TheSummaryIsTheScoreOfTheWrittenFile) {
+  const fs::path dir = fs::temp_directory_path() / ("vtmotion_retarget_summary_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path out = dir / "out.bvh", summary = dir / "s.json", score = dir / "score.json", err = dir / "err.txt";
+  const std::string walk_file = (kExamples / "02_01.bvh").string();
+  const std::string cmd = std::string(VTMOTION_CLI) + " retarget " + walk_file + " --scale thigh=1.4,shin=0.8 --method ik -o " +
+                          out.string() + " --summary " + summary.string() + " > " + (dir / "line.txt").string() + " 2> " +
+                          err.string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  ASSERT_EQ(std::system((std::string(VTMOTION_CLI) + " score " + walk_file + " " + out.string() +
+                         " --time-offset 0 --json --no-model > " + score.string())
+                            .c_str()),
+            0);
+  auto read = [](const fs::path& p) {
+    std::ifstream f(p);
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  };
+  const nlohmann::json s = nlohmann::json::parse(read(summary)), c = nlohmann::json::parse(read(score));
+  ASSERT_TRUE(s.contains("score")) << s.dump();
+  for (const char* k : {"drift_mean_L", "drift_max_L", "sliding_mean_H_per_s"})
+    EXPECT_DOUBLE_EQ(s["score"]["output_plant"][k].get<double>(), c["output_plant"][k].get<double>()) << k;
+  EXPECT_DOUBLE_EQ(s["score"]["jerk"]["ratio"].get<double>(), c["jerk"]["ratio"].get<double>());
+  EXPECT_EQ(s["score"]["pose_fidelity"], c["pose_fidelity"]);
+  const std::string line = read(dir / "line.txt");
+  char drift[32];
+  std::snprintf(drift, sizeof drift, "plant drift %.4f L", c["output_plant"]["drift_mean_L"].get<double>());
+  EXPECT_NE(line.find(drift), std::string::npos) << line;
+  const int unconverged = s["unconverged_frames"].get<int>();
+  ASSERT_GT(unconverged, 0) << "the case no longer leaves frames at the cap: pick another";
+  EXPECT_NE(read(err).find("warning: " + out.string() + ": " + std::to_string(unconverged) + " of 344 frames stopped at the "
+                           "iteration cap (15) without converging"),
+            std::string::npos)
+      << read(err);
+  fs::remove_all(dir);
 }
 
 TEST(Retarget, WeightsParse) {

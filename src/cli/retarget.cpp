@@ -335,7 +335,7 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--model", a->model, "region model (default: the shipped constraints/default-model.json)");
   add_model_table_option(app, a->table);
   app.add_option("--method", a->method, "vt (default: everything), ik (no feasibility term) or copy (rotations copied)");
-  app.add_option("--summary", a->summary, "write a JSON summary (costs, contacts, outside shares, solver, speed)");
+  app.add_option("--summary", a->summary, "write a JSON summary (mapping, contacts planted, costs, outside shares, frames not converged, speed, and under \"score\" the figures of vtmotion score on the written file)");
   app.add_option("--frames", a->frames, "source frames A:B, half-open, 0-based");
   app.add_option("--weights", a->weights,
                  "term weights, e.g. contact=3000,feasibility=10 (pose contact floor root end_effector feasibility "

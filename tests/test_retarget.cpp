@@ -431,6 +431,34 @@ TEST(RetargetCli, TheSummaryIsTheScoreOfTheWrittenFile) {
   fs::remove_all(dir);
 }
 
+// The written file keeps the target's channel list (Bandai Namco: six channels on every joint); with
+// --minimal-channels position channels stay only where they vary (the root, and Hips which carry the walk).
+TEST(RetargetCli, ChannelListOfTheTargetOrMinimal) {
+  const fs::path dir = fs::temp_directory_path() / ("vtmotion_retarget_channels_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path target = testing_data::synthetic_file("bandai_02_01.bvh");
+  const MotionFile t = read_bvh(target);
+  for (const bool minimal : {false, true}) {
+    SCOPED_TRACE(minimal ? "minimal" : "target's");
+    const fs::path out = dir / (minimal ? "min.bvh" : "keep.bvh");
+    const std::string cmd = std::string(VTMOTION_CLI) + " retarget " + (kExamples / "02_01.bvh").string() + " --target " +
+                            target.string() + " --method ik --frames 1:21 -o " + out.string() +
+                            (minimal ? " --minimal-channels" : "") + " > /dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    const MotionFile o = read_bvh(out);
+    ASSERT_EQ(o.skeleton.joint_count(), t.skeleton.joint_count());
+    int with_position = 0;
+    for (int j = 0; j < o.skeleton.joint_count(); ++j) {
+      with_position += o.skeleton.layout(j).has_position();
+      if (!minimal) {
+        EXPECT_EQ(o.skeleton.joint(j).channels, t.skeleton.joint(j).channels) << t.skeleton.joint(j).name;
+      }
+    }
+    EXPECT_EQ(with_position, minimal ? 2 : t.skeleton.joint_count());
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Retarget, WeightsParse) {
   RetargetWeights w;
   parse_weights("contact=10,feasibility=2.5", w);

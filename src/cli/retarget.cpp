@@ -27,7 +27,7 @@ struct RetargetArgs {
   std::vector<std::string> inputs;
   std::string output, target, scale, map, source_map, model, method = "vt", summary, frames, weights, hands = "relative",
                                                               filmstrip, view, table;
-  bool no_contacts = false;
+  bool no_contacts = false, minimal_channels = false;
   int jobs = 0;
 };
 
@@ -196,7 +196,7 @@ int run_one(const RetargetArgs& a, const std::vector<std::string>& inputs, const
     std::fflush(stderr);
   };
   RetargetResult r = retarget(source, target, opt);
-  const BvhWriteOptions wo = retarget_write_options();
+  const BvhWriteOptions wo = a.minimal_channels ? BvhWriteOptions{} : retarget_write_options();
   const std::string bvh = write_bvh(r.skeleton, r.motion, wo);
   std::optional<CheckResult> before, after;
   if (model) {
@@ -343,6 +343,10 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--hands", a->hands, "relative (default: hands follow the pose) or absolute (hands at the source's "
                                       "hand positions, scaled like the root)");
   app.add_flag("--no-contacts", a->no_contacts, "do not plant feet");
+  app.add_flag("--minimal-channels", a->minimal_channels,
+               "write position channels only where they vary (OFFSET 0 there), not the target's channel list: three.js "
+               "adds OFFSET and position channels, so a rig whose joints all have them (Bandai Namco) loads with "
+               "doubled bones otherwise, as the rig's own files do");
   app.add_option("--filmstrip", a->filmstrip, "also write an SVG filmstrip: source and result, one above the other");
   app.add_option("--view", a->view,
                  "also write a viewer page (HTML, see vtmotion view): source and result side by side, contacts from "

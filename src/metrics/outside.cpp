@@ -31,12 +31,6 @@ struct AnglePass {
   }
 };
 
-bool needs_all_joints(const RegionModel& model) {
-  for (const auto& h : model.joints)
-    if (!is_paper_joint(h.joint)) return true;
-  return false;
-}
-
 // 1 outside, 0 inside, -1 undefined (as check_motion decides).
 int verdict(const FeasibleRegion& region, double zeta, double omega) {
   const double d = region.distance_outside_deg(zeta, omega);

@@ -707,4 +707,113 @@ TEST(ClientsAssimp, LoadsACrossRigRetarget) {
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// glTF 2.0 (`-o OUT.glb`): three.js's GLTFLoader live (CI) and Blender's glTF importer (opt-in,
+// VTMOTION_BLENDER_LIVE=1) load our files with the world positions of our kinematics of the original
+// motion, to 1e-4 of the body height H (the rest height; glTF keeps keys in float32). The probes are
+// the project's own tools/gltf_probe_three.mjs and tools/gltf_probe_blender.py (frame k = the clip's
+// k-th key, every node).
+
+const fs::path kTools = fs::path(VTMOTION_SOURCE_DIR) / "tools";
+
+struct GltfCase {
+  fs::path source;
+  int begin, end, step;  // the frames written (convert --frames A:B:STEP)
+};
+
+// Three synthetic rigs (Mixamo names with ':', Bandai's 6 channels on every joint, iClone's CC_Base with
+// a non-zero root OFFSET) and the CMU walk: all in the project, no shared data needed.
+std::vector<GltfCase> gltf_cases() {
+  namespace td = vtmotion::testing_data;
+  return {{td::synthetic_file("mixamo_02_01.bvh"), 0, 40, 4},
+          {td::synthetic_file("bandai_02_01.bvh"), 10, 50, 5},
+          {td::synthetic_file("ccbase_02_01.bvh"), 0, 30, 3},
+          {fs::path(VTMOTION_SOURCE_DIR) / "examples" / "02_01.bvh", 100, 343, 9}};
+}
+
+// Our positions of the written frames (frame k = source frame begin + k * step), End Sites named as the
+// glTF nodes.
+Positions our_gltf_positions(const MotionFile& m, int begin, int end, int step) {
+  Positions out;
+  const Positions all = our_positions(m, joint_names(m.skeleton), begin, end, true, false);
+  for (const auto& [key, p] : all)
+    if ((key.first - begin) % step == 0) out[{(key.first - begin) / step, key.second}] = p;
+  return out;
+}
+
+std::string frames_text(int begin, int end, int step) {
+  return std::to_string(begin) + ":" + std::to_string(end) + ":" + std::to_string(step);
+}
+
+void check_gltf_client(const std::string& probe, const fs::path& glb, const Positions& ours, double height,
+                       const fs::path& dir, const std::string& what) {
+  const fs::path csv = dir / "gltf.csv";
+  ASSERT_TRUE(run_probe(probe + " " + quote(glb) + " " + quote(csv), dir / "gltf.log"));
+  const Agreement a = compare(ours, read_probe_csv(csv));
+  std::printf("[ clients  ] %s: max |diff| %.3g H\n", what.c_str(), a.max_diff / height);
+  expect_agreement(ours, read_probe_csv(csv), 1e-4 * height, what);
+}
+
+std::string three_gltf_probe() {
+  return "node " + quote(kTools / "gltf_probe_three.mjs") + " --three " + quote(*three_dir());
+}
+std::string blender_gltf_probe() {
+  return "blender -b --factory-startup --python " + quote(kTools / "gltf_probe_blender.py") + " --";
+}
+
+// `vtmotion convert IN -o OUT.glb --frames A:B:STEP` for every case, checked by `probe`.
+void check_converted_gltf(const std::string& probe, const std::string& client) {
+  TempDir tmp;
+  for (const GltfCase& c : gltf_cases()) {
+    SCOPED_TRACE(c.source.string());
+    const fs::path glb = tmp.path / (c.source.stem().string() + ".glb");
+    ASSERT_TRUE(run_probe(quote(VTMOTION_CLI) + " convert " + quote(c.source) + " -o " + quote(glb) + " --frames " +
+                              frames_text(c.begin, c.end, c.step),
+                          tmp.path / "convert.log"));
+    const MotionFile m = vtmotion::read_bvh(c.source);
+    check_gltf_client(probe, glb, our_gltf_positions(m, c.begin, c.end, c.step), m.skeleton.rest_height(), tmp.path,
+                      client + " glTF " + c.source.filename().string());
+  }
+}
+
+std::optional<std::string> threejs_gltf_missing() {
+  if (!on_path("node")) return std::string("node not on PATH (apt-get install nodejs npm, or tools/install_clients.sh)");
+  if (!three_dir() || !fs::exists(*three_dir() / "examples/jsm/loaders/GLTFLoader.js"))
+    return std::string("three.js not found: run tools/install_clients.sh, or set VTMOTION_THREE_DIR");
+  return std::nullopt;
+}
+
+TEST(ClientsThreeJs, LoadsOurGltfWithOurWorldPositions) {
+  CLIENT_REQUIRE(threejs_gltf_missing());
+  check_converted_gltf(three_gltf_probe(), "three.js");
+}
+
+TEST(ClientsBlenderLive, LoadsOurGltfWithOurWorldPositions) {
+  const char* live = std::getenv("VTMOTION_BLENDER_LIVE");
+  if (!live || std::string(live) != "1") GTEST_SKIP() << "set VTMOTION_BLENDER_LIVE=1 to run Blender live (optional)";
+  if (!on_path("blender")) GTEST_SKIP() << "blender not installed (apt-get install --no-install-recommends blender)";
+  check_converted_gltf(blender_gltf_probe(), "Blender");
+}
+
+// `retarget ... -o OUT.glb` and `sample ... -o OUT.glb` write glTF; the same command with -o OUT.bvh
+// writes the BVH of the same motion (both are deterministic), which three.js must play from the glTF.
+void check_command_gltf(const std::string& command, const std::string& what) {
+  TempDir tmp;
+  const fs::path glb = tmp.path / "out.glb", bvh = tmp.path / "out.bvh";
+  ASSERT_TRUE(run_probe(quote(VTMOTION_CLI) + " " + command + " -o " + quote(glb), tmp.path / "glb.log"));
+  ASSERT_TRUE(run_probe(quote(VTMOTION_CLI) + " " + command + " -o " + quote(bvh), tmp.path / "bvh.log"));
+  const std::string head = slurp(glb).substr(0, 4);
+  EXPECT_EQ(head, "glTF") << "a .glb output starts with the GLB magic";
+  const MotionFile m = vtmotion::read_bvh(bvh);
+  check_gltf_client(three_gltf_probe(), glb, our_gltf_positions(m, 0, m.motion.frame_count, 1),
+                    m.skeleton.rest_height(), tmp.path, "three.js glTF " + what);
+}
+
+TEST(ClientsThreeJs, RetargetAndSampleWriteGltf) {
+  CLIENT_REQUIRE(threejs_gltf_missing());
+  const fs::path walk = fs::path(VTMOTION_SOURCE_DIR) / "examples" / "02_01.bvh";
+  check_command_gltf("retarget " + quote(walk) + " --scale legs=1.2 --method copy --frames 0:12", "retarget");
+  check_command_gltf("sample --skeleton " + quote(walk) + " --count 6 --seed 3", "sample");
+}
+
 }  // namespace

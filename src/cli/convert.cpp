@@ -2,6 +2,7 @@
 #include "cli/arguments.hpp"
 #include "cli/common.hpp"
 #include "cli/outputs.hpp"
+#include "vtmotion/gltf_writer.hpp"
 
 namespace vtmotion::cli {
 namespace {
@@ -17,7 +18,7 @@ int run_convert(const std::vector<std::string>& inputs, const std::string& outpu
   opt.sanitize_names = sanitize;
   refuse_output_over_inputs(output, inputs);
   const MotionFile m = load_motion(inputs);
-  write_output(output, write_bvh(m.skeleton, m.motion, opt));
+  write_output(output, write_motion_for(output, m.skeleton, m.motion, opt));
   return 0;
 }
 
@@ -26,7 +27,8 @@ void setup(CLI::App& app, Runner& run) {
       "Write a BVH that Blender, Assimp and three.js all load (root with 6 channels and OFFSET 0; other joints 3 "
       "rotation channels, or 6 with OFFSET 0 where their position channels vary over the written frames, as on "
       "Bandai-Namco rigs; an End Site on every chain; shortest round-trip numbers). --frames A:B:STEP keeps every "
-      "STEP-th frame and multiplies the frame time by STEP, so the clip keeps its speed. INPUT is a BVH file or "
+      "STEP-th frame and multiplies the frame time by STEP, so the clip keeps its speed. With -o OUT.glb or OUT.gltf, glTF 2.0 "
+      "instead (docs/notes/gltf.md). INPUT is a BVH file or "
       "SKELETON.asf MOTION.amc. The output is written to a temporary file and renamed, never left half-written.");
   auto inputs = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>();
@@ -34,7 +36,8 @@ void setup(CLI::App& app, Runner& run) {
   auto frames = std::make_shared<std::string>();
   auto sanitize = std::make_shared<bool>(false);
   add_motion_argument(app, "INPUT", *inputs);
-  app.add_option("-o,--output", *out, "output BVH file ('-' for standard output)")->required();
+  app.add_option("-o,--output", *out, "output BVH file ('-' for standard output), or glTF 2.0 when it ends in .glb or .gltf (skeleton, skin and "
+                 "animation; --order and --sanitize-names concern BVH only)")->required();
   app.add_option("--order", *order, "rewrite every joint's rotation channels in this Euler order (e.g. ZXY); default: keep each joint's own");
   app.add_option("--frames", *frames, "frames A:B[:STEP], half-open, 0-based");
   app.add_flag("--sanitize-names", *sanitize,

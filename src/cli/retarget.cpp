@@ -15,6 +15,7 @@
 #include "vtmotion/charts.hpp"
 #include "vtmotion/check.hpp"
 #include "vtmotion/filmstrip.hpp"
+#include "vtmotion/gltf_writer.hpp"
 #include "vtmotion/learn.hpp"
 #include "vtmotion/metrics.hpp"
 #include "vtmotion/retarget.hpp"
@@ -197,7 +198,7 @@ int run_one(const RetargetArgs& a, const std::vector<std::string>& inputs, const
   };
   RetargetResult r = retarget(source, target, opt);
   const BvhWriteOptions wo = a.minimal_channels ? BvhWriteOptions{} : retarget_write_options();
-  const std::string bvh = write_bvh(r.skeleton, r.motion, wo);
+  const std::string bvh = write_motion_for(output, r.skeleton, r.motion, wo);  // BVH, or glTF for .glb/.gltf
   std::optional<CheckResult> before, after;
   if (model) {
     CheckOptions co;
@@ -324,7 +325,7 @@ void setup(CLI::App& app, Runner& run) {
       "run in parallel (--jobs).");
   auto a = std::make_shared<RetargetArgs>();
   app.add_option("SOURCE", a->inputs, "source motion(s): FILE.bvh..., or SKELETON.asf MOTION.amc")->required();
-  app.add_option("-o,--output", a->output, "output BVH (a folder with several sources)")->required();
+  app.add_option("-o,--output", a->output, "output BVH, or glTF 2.0 when it ends in .glb or .gltf (a folder of BVHs with several sources)")->required();
   app.add_option("--target", a->target, "target body: a BVH whose hierarchy and offsets are used (its motion is ignored, "
                                         "except frame 0 when its rest pose is not a posture)");
   app.add_option("--scale", a->scale,

@@ -12,6 +12,7 @@
 #include "cli/outputs.hpp"
 #include "cli/region_options.hpp"
 #include "vtmotion/filmstrip.hpp"
+#include "vtmotion/gltf_writer.hpp"
 #include "vtmotion/view_page.hpp"
 #include "cli/view_options.hpp"
 #include "vtmotion/learn.hpp"
@@ -219,7 +220,7 @@ int run_sample(const SampleArgs& a) {
     goals_summary["postures_inside_after"] = inside;
     std::cerr << fmt::format("goals: {} of {} solved postures have every joint inside its region\n", inside, out.frame_count);
   }
-  write_output(a.output, write_bvh(sampler.skeleton(), out));
+  write_output(a.output, write_motion_for(a.output, sampler.skeleton(), out));  // BVH, or glTF for .glb/.gltf
   if (!a.filmstrip.empty()) {
     FilmstripOptions fo;
     fo.views = {FilmstripView::Front, FilmstripView::Side};
@@ -291,7 +292,7 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--count", a->count, "number of postures")->default_val(100)->check(CLI::Range(0, 10000000));
   app.add_option("--seed", a->seed, "random seed")->default_val(1);
   app.add_option("--method", a->method, "vt, uniform or box")->default_val("vt");
-  app.add_option("-o,--output", a->output, "output BVH")->required();
+  app.add_option("-o,--output", a->output, "output BVH, or glTF 2.0 when it ends in .glb or .gltf")->required();
   app.add_option("--summary", a->summary, "JSON: how many postures were redrawn, per reason");
   app.add_option("--filmstrip", a->filmstrip, "SVG filmstrip of 20 postures (front and side)");
   app.add_option("--view", a->view, "also write a viewer page (vtmotion view) playing the postures or the motion; three.js "

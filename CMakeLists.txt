@@ -14,6 +14,7 @@ option(VTMOTION_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(VTMOTION_BUILD_TESTS "Build the tests" ON)
 option(VTMOTION_BUILD_BENCH "Build the benchmarks" ON)
 option(VTMOTION_BUILD_FUZZ "Build libFuzzer targets (clang only)" OFF)
+option(VTMOTION_PYTHON "Build the Python module (python/, pybind11), importable from <build>/python" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -49,6 +50,11 @@ target_compile_options(vtmotion PRIVATE ${VTMOTION_WARNINGS})
 target_compile_definitions(vtmotion PUBLIC VTMOTION_VERSION="${PROJECT_VERSION}")
 target_compile_definitions(vtmotion PRIVATE VTMOTION_SOURCE_CONSTRAINTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/constraints")
 
+if(VTMOTION_PYTHON)
+  # The module is a shared object that links the library in.
+  set_target_properties(vtmotion PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
+
 # Command-line tool: one file per subcommand.
 file(GLOB VTMOTION_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(vtmotion_cli ${VTMOTION_CLI_SOURCES})
@@ -74,6 +80,10 @@ if(VTMOTION_BUILD_TESTS)
     VTMOTION_CLI="$<TARGET_FILE:vtmotion_cli>")
   add_dependencies(vtmotion_tests vtmotion_cli)
   gtest_discover_tests(vtmotion_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+endif()
+
+if(VTMOTION_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(VTMOTION_BUILD_BENCH)

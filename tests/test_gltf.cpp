@@ -191,3 +191,13 @@ TEST(Gltf, OutputFormatFollowsTheExtension) {
   EXPECT_EQ(write_motion_for("o.gltf", f.skeleton, f.motion).substr(0, 1), "{");
   EXPECT_EQ(write_motion_for("o.bvh", f.skeleton, f.motion).substr(0, 9), "HIERARCHY");
 }
+
+TEST(Gltf, EmptySkeletonIsAnEmptyScene) {
+  const tinygltf::Model m = read_back(write_gltf(Skeleton(), Motion{}), true);
+  EXPECT_TRUE(m.nodes.empty());
+  EXPECT_TRUE(m.skins.empty());
+  EXPECT_TRUE(m.animations.empty());
+  EXPECT_TRUE(m.buffers.empty()) << "a glTF buffer holds at least one byte";
+  ASSERT_EQ(m.scenes.size(), 1u);
+  EXPECT_TRUE(m.scenes[0].nodes.empty());
+}

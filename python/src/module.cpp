@@ -139,11 +139,13 @@ Array positions(const MotionFile& m, const py::object& frames, int threads) {
     py::gil_scoped_release nogil;
     p = world_positions(m.skeleton, m.motion, r, thread_count(threads));
   }
+  // The library's frames x joints vector of 3-vectors is the array's memory (no copy).
+  static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));
   const auto count = static_cast<py::ssize_t>(p.size() / std::max(1, m.skeleton.joint_count()));
-  std::vector<double> flat(p.size() * 3);
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (int a = 0; a < 3; ++a) flat[3 * i + a] = p[i][a];
-  return own(std::move(flat), {count, m.skeleton.joint_count(), 3});
+  auto* held = new std::vector<Eigen::Vector3d>(std::move(p));
+  py::capsule free(held, [](void* q) { delete static_cast<std::vector<Eigen::Vector3d>*>(q); });
+  return Array({count, static_cast<py::ssize_t>(m.skeleton.joint_count()), py::ssize_t{3}},
+               reinterpret_cast<const double*>(held->data()), free);
 }
 
 // Local rotations per frame and joint: quaternions (x, y, z, w) or 3x3 matrices.

@@ -39,7 +39,7 @@ int add_accessor(tinygltf::Model& model, const std::vector<float>& values, int t
   view.byteLength = values.size() * sizeof(float);
   const std::size_t at = bytes.size();
   bytes.resize(at + view.byteLength);
-  std::memcpy(bytes.data() + at, values.data(), view.byteLength);
+  if (!values.empty()) std::memcpy(bytes.data() + at, values.data(), view.byteLength);
   model.bufferViews.push_back(view);
   tinygltf::Accessor a;
   a.bufferView = static_cast<int>(model.bufferViews.size()) - 1;
@@ -66,6 +66,7 @@ void add_skeleton(tinygltf::Model& model, const Skeleton& skeleton, bool end_sit
   const std::vector<Eigen::Vector3d> rest = skeleton.rest_positions();
   std::vector<Eigen::Vector3d> world;  // rest world position of each node
   tinygltf::Scene scene;
+  scene.name = "scene";  // named: tinygltf writes a scene without members as null, not as an object
   for (int i = 0; i < n; ++i) {
     const Joint& j = skeleton.joint(i);
     tinygltf::Node node;
@@ -92,6 +93,7 @@ void add_skeleton(tinygltf::Model& model, const Skeleton& skeleton, bool end_sit
   }
   model.scenes.push_back(scene);
   model.defaultScene = 0;
+  if (model.nodes.empty()) return;  // no joints: no skin (glTF accessors hold at least one element)
 
   tinygltf::Skin skin;
   skin.name = "skeleton";
@@ -194,6 +196,7 @@ std::string write_gltf(const Skeleton& skeleton, const Motion& motion, const Glt
   add_skeleton(model, skeleton, options.end_sites);
   add_animation(model, skeleton, motion, frames, step, options.animation_name);
   while (model.buffers[0].data.size() % 4 != 0) model.buffers[0].data.push_back(0);
+  if (model.buffers[0].data.empty()) model.buffers.clear();  // a glTF buffer holds at least one byte
 
   tinygltf::TinyGLTF writer;
   std::ostringstream out;

@@ -24,7 +24,7 @@ add_custom_command(TARGET vtmotion_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E make_directory "${VTMOTION_PYTHON_PACKAGE_DIR}/data"
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${VTMOTION_PYTHON_FILES} "${VTMOTION_PYTHON_PACKAGE_DIR}"
   COMMAND ${CMAKE_COMMAND} -E copy_if_different "${PROJECT_SOURCE_DIR}/constraints/default-model.json"
-          "${VTMOTION_PYTHON_PACKAGE_DIR}/data"
+          "${PROJECT_SOURCE_DIR}/constraints/paper-model.json" "${VTMOTION_PYTHON_PACKAGE_DIR}/data"
   VERBATIM)
 
 if(VTMOTION_BUILD_TESTS)

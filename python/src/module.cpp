@@ -58,18 +58,24 @@ int thread_count(int threads) {
   return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
-// The model of the installed package (python/vtmotion/data, set by __init__.py), used when no model is
-// given and $VTMOTION_MODEL is not set; else the library's own search (read_default_model).
-std::filesystem::path& packaged_model() {
+// The folder of the installed package's models (python/vtmotion/data, set by __init__.py), used when no
+// model is given and $VTMOTION_MODEL is not set; else the library's own search (read_default_model).
+std::filesystem::path& packaged_models() {
   static std::filesystem::path path;
   return path;
 }
 
-RegionModel load_model(const std::optional<std::filesystem::path>& path) {
+// The model at `path`, or the shipped model of `table` ("conditioned", the default, or "paper").
+RegionModel load_model(const std::optional<std::filesystem::path>& path, const std::string& table = "conditioned") {
+  const auto t = parse_reference_table(table);
+  if (!t) throw Error("table must be 'conditioned' or 'paper', not '" + table + "'");
   if (path) return read_region_model(*path);
   const char* env = std::getenv("VTMOTION_MODEL");
-  if ((!env || !*env) && !packaged_model().empty()) return read_region_model(packaged_model());
-  return read_default_model();
+  const std::filesystem::path packaged =
+      packaged_models() / (*t == ReferenceTable::paper ? "paper-model.json" : "default-model.json");
+  if ((!env || !*env) && !packaged_models().empty() && std::filesystem::is_regular_file(packaged))
+    return read_region_model(packaged);
+  return read_default_model(*t);
 }
 
 // A profile name (built-in) or a profile JSON file, into storage; nullptr for None.
@@ -214,9 +220,10 @@ BvhReadOptions read_options(const std::string& root_offset) {
 
 std::vector<ReferenceJoints> table_of(const Skeleton& sk, const HumanoidMapping& mapping, const std::string& table) {
   // The same choice as the CLI's --table (src/cli/common.cpp reference_table).
-  if (table == "canonical") return canonical_reference_joints(sk, mapping);
-  if (table == "analysed") return analysed_joints(sk, mapping);
-  if (table != "rule") throw Error("table must be 'rule', 'canonical' or 'analysed', not '" + table + "'");
+  if (table == "canonical") return canonical_reference_joints(sk, mapping, ReferenceTable::conditioned);
+  if (table == "paper") return canonical_reference_joints(sk, mapping, ReferenceTable::paper);
+  if (table == "analysed") return analysed_joints(sk, mapping, ReferenceTable::conditioned);
+  if (table != "rule") throw Error("table must be 'rule', 'canonical', 'paper' or 'analysed', not '" + table + "'");
   std::vector<ReferenceJoints> refs = reference_joints(sk, &mapping);
   sort_paper_first(refs, mapping);
   return refs;
@@ -255,7 +262,8 @@ py::dict angles(const MotionFile& m, const std::string& table, const py::object&
 // --- check --------------------------------------------------------------------------------------
 
 py::dict check(const MotionFile& m, const std::optional<std::filesystem::path>& model_path, int worst,
-               const std::optional<std::string>& profile, double mass, double smoothing, bool trajectories) {
+               const std::optional<std::string>& profile, double mass, double smoothing, bool trajectories,
+               const std::string& table) {
   RigProfile storage;
   CheckOptions o;
   o.worst = worst;
@@ -266,7 +274,7 @@ py::dict check(const MotionFile& m, const std::optional<std::filesystem::path>& 
   CheckResult r;
   {
     py::gil_scoped_release nogil;
-    const RegionModel model = load_model(model_path);
+    const RegionModel model = load_model(model_path, table);
     r = check_motion(m, model, o);
   }
   py::list joints;
@@ -277,6 +285,7 @@ py::dict check(const MotionFile& m, const std::optional<std::filesystem::path>& 
     d["frames"] = jc.frames;
     d["outside_frames"] = jc.outside_frames;
     d["undefined_frames"] = jc.undefined_frames;
+    d["zeta_only_frames"] = jc.zeta_only_frames;
     d["outside_share"] = jc.outside_share;
     d["max_distance_deg"] = jc.max_distance_deg;
     py::list w;
@@ -306,14 +315,18 @@ py::dict check(const MotionFile& m, const std::optional<std::filesystem::path>& 
   out["frames_outside"] = r.frames_outside;
   out["whole_body_outside_share"] = r.whole_body_outside_share;
   out["not_checked"] = r.not_checked;
+  out["not_checked_reasons"] = r.not_checked_reasons;
+  out["paper_joints_checked"] = r.paper_joints_checked;
+  out["paper_joints_in_model"] = r.paper_joints_in_model;
+  out["whole_body_partial"] = r.partial();
   return out;
 }
 
 // --- a joint's region -----------------------------------------------------------------------------
 
 py::dict region(const std::string& joint, const std::optional<std::filesystem::path>& model_path, double mass,
-                double smoothing) {
-  const RegionModel model = load_model(model_path);
+                double smoothing, const std::string& table) {
+  const RegionModel model = load_model(model_path, table);
   const JointHistogram* h = model.find(joint);
   if (!h) {
     std::string names;
@@ -597,10 +610,11 @@ PYBIND11_MODULE(_vtmotion, m) {
   m.def("vector_torsion", &angles, py::arg("motion"), py::arg("table") = "rule", py::arg("frames") = py::none(),
         py::arg("profile") = py::none(), py::arg("threads") = 0);
   m.def("check", &check, py::arg("motion"), py::arg("model") = py::none(), py::arg("worst") = 5,
-        py::arg("profile") = py::none(), py::arg("mass") = 0.995, py::arg("smoothing") = 2.0, py::arg("trajectories") = false);
+        py::arg("profile") = py::none(), py::arg("mass") = 0.995, py::arg("smoothing") = 2.0, py::arg("trajectories") = false,
+        py::arg("table") = "conditioned");
   m.def("region", &region, py::arg("joint"), py::arg("model") = py::none(), py::arg("mass") = 0.995,
-        py::arg("smoothing") = 2.0);
-  m.def("_set_packaged_model", [](const std::filesystem::path& p) { packaged_model() = p; });
+        py::arg("smoothing") = 2.0, py::arg("table") = "conditioned");
+  m.def("_set_packaged_models", [](const std::filesystem::path& p) { packaged_models() = p; });
   m.def("retarget", &retarget_py, py::arg("source"), py::arg("target") = py::none(), py::arg("scale") = py::none(),
         py::arg("method") = "vt", py::arg("frames") = py::none(), py::arg("weights") = py::none(),
         py::arg("hands") = "relative", py::arg("contacts") = true, py::arg("model") = py::none(), py::arg("map") = py::none(),

@@ -32,10 +32,10 @@ from ._vtmotion import (  # noqa: F401
     vector_torsion,
 )
 
-# The shipped region model travels with the package; $VTMOTION_MODEL, when set, still wins.
-_model = _Path(__file__).with_name("data") / "default-model.json"
-if _model.is_file():
-    _vtmotion._set_packaged_model(str(_model))
+# The shipped region models travel with the package; $VTMOTION_MODEL, when set, still wins.
+_models = _Path(__file__).with_name("data")
+if (_models / "default-model.json").is_file():
+    _vtmotion._set_packaged_models(str(_models))
 
 __all__ = ["Error", "Motion", "ParseError", "Skeleton", "__version__", "check", "parse_bvh", "read_asf_amc",
            "read_bvh", "region", "retarget", "sample", "score", "vector_torsion"]

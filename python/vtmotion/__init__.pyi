@@ -112,16 +112,20 @@ def vector_torsion(motion: Motion, table: str = "rule", frames: Frames = None, p
 
     Returns {"joints": names (K), "references": [[r1, r2, r3] names] (K), "zeta": (F, K) degrees in [0, 180],
     "omega": (F, K) degrees in [0, 360), NaN where undefined, "first_frame", "step", "profile"}.
-    table: "rule" (the paper's rule, paper joints first), "canonical" or "analysed"."""
+    table: "rule" (the paper's rule, paper joints first), "canonical" (the well-conditioned table), "paper"
+    (the paper's Table I) or "analysed", as `vtmotion angles --table`."""
 
 def check(motion: Motion, model: Optional[PathT] = None, worst: int = 5, profile: Optional[str] = None,
-          mass: float = 0.995, smoothing: float = 2.0, trajectories: bool = False) -> dict[str, Any]:
-    """Checks a motion against a region model (default: the shipped one; $VTMOTION_MODEL wins): the
-    same figures as `vtmotion check MOTION --json`. Each entry of "joints" has joint, rig_joint, frames,
-    outside_frames, undefined_frames, outside_share, max_distance_deg, worst (frame, zeta, omega,
-    distance_deg) and, with trajectories=True, "trajectory": (F, 2) calibrated (zeta, omega) per frame."""
+          mass: float = 0.995, smoothing: float = 2.0, trajectories: bool = False,
+          table: str = "conditioned") -> dict[str, Any]:
+    """Checks a motion against a region model (default: the shipped model of `table`, "conditioned" or
+    "paper"; $VTMOTION_MODEL wins): the same figures as `vtmotion check MOTION --json`. Each entry of
+    "joints" has joint, rig_joint, frames, outside_frames, undefined_frames, zeta_only_frames, outside_share,
+    max_distance_deg, worst (frame, zeta, omega, distance_deg) and, with trajectories=True, "trajectory":
+    (F, 2) calibrated (zeta, omega) per frame; "whole_body_partial" says whether paper joints were left out."""
 
-def region(joint: str, model: Optional[PathT] = None, mass: float = 0.995, smoothing: float = 2.0) -> dict[str, Any]:
+def region(joint: str, model: Optional[PathT] = None, mass: float = 0.995, smoothing: float = 2.0,
+           table: str = "conditioned") -> dict[str, Any]:
     """A joint's feasible region in a model (canonical name, e.g. "LeftForeArm"): {"counts": (Z, W) learned
     histogram, "smoothed": (Z, W), "inside": (Z, W) bool, "bin_deg", "references", "share_of_sphere"}; row z
     covers zeta [z, z+1) * bin_deg, column w omega [w, w+1) * bin_deg."""

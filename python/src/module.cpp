@@ -180,8 +180,10 @@ Array local_rotations(const MotionFile& m, const py::object& frames, const std::
   return own(std::move(out), {count, n, 4});
 }
 
-BvhWriteOptions bvh_options(const std::optional<std::string>& order, const py::object& frames, bool sanitize) {
+BvhWriteOptions bvh_options(const std::optional<std::string>& order, const py::object& frames, bool sanitize,
+                            bool keep_position_channels) {
   BvhWriteOptions o;
+  o.keep_position_channels = keep_position_channels;
   if (order) {
     o.order = parse_euler_order(*order);
     if (!o.order) throw Error("order must be one of XYZ XZY YXZ YZX ZXY ZYX, not '" + *order + "'");
@@ -192,8 +194,8 @@ BvhWriteOptions bvh_options(const std::optional<std::string>& order, const py::o
 }
 
 void write_file(const MotionFile& m, const std::filesystem::path& path, const std::optional<std::string>& order,
-                const py::object& frames, bool sanitize) {
-  const BvhWriteOptions o = bvh_options(order, frames, sanitize);
+                const py::object& frames, bool sanitize, bool keep_position_channels) {
+  const BvhWriteOptions o = bvh_options(order, frames, sanitize, keep_position_channels);
   py::gil_scoped_release nogil;
   write_text_file_atomic(path, write_motion_for(path.string(), m.skeleton, m.motion, o));
 }
@@ -356,8 +358,8 @@ py::dict region(const std::string& joint, const std::optional<std::filesystem::p
 
 // --- retarget -----------------------------------------------------------------------------------
 
-// The summary as the CLI's --summary writes its retarget part (src/cli/retarget.cpp summary_json; the
-// outside shares there come from two extra checks the caller can run with check()).
+// The summary as the CLI's --summary writes its retarget part (src/cli/retarget.cpp summary_json, which
+// lives in the CLI; the outside shares and the score there come from check() and score() runs).
 nlohmann::json summary_json(const RetargetResult& r, FrameRange range) {
   const RetargetSummary& s = r.summary;
   nlohmann::json j;
@@ -379,6 +381,9 @@ nlohmann::json summary_json(const RetargetResult& r, FrameRange range) {
   std::vector<std::string> unmapped;
   for (const auto& u : s.target_unmapped) unmapped.push_back(utf8_from_bytes(u));
   j["target_unmapped"] = unmapped;
+  std::vector<std::string> bridges;
+  for (const auto& b : s.target_bridges) bridges.push_back(utf8_from_bytes(b));
+  j["target_bridges"] = bridges;
   j["term_cost"] = s.term_cost;
   auto& c = j["contacts"] = nlohmann::json::array();
   for (const auto& fc : s.contacts)
@@ -387,12 +392,10 @@ nlohmann::json summary_json(const RetargetResult& r, FrameRange range) {
                  {"frames", fc.frames},
                  {"share", fc.share},
                  {"runs", fc.runs},
-                 {"intervals", fc.intervals},
-                 {"plant_drift_mean_L", fc.drift_mean_l},
-                 {"plant_drift_max_L", fc.drift_max_l},
-                 {"speed_mean_H_per_s", fc.speed_mean_h}});
+                 {"intervals", fc.intervals}});
   j["solver_iterations"] = s.solver_iterations;
   j["terminations"] = s.terminations;
+  j["unconverged_frames"] = s.unconverged_frames;
   j["feasibility_terms"] = s.feasibility_terms;
   j["seconds_solve"] = s.seconds_solve;
   j["seconds_total"] = s.seconds_total;
@@ -570,12 +573,14 @@ PYBIND11_MODULE(_vtmotion, m) {
       .def("positions", &positions, py::arg("frames") = py::none(), py::arg("threads") = 0)
       .def("local_rotations", &local_rotations, py::arg("frames") = py::none(), py::arg("kind") = "quaternion")
       .def("write", &write_file, py::arg("path"), py::arg("order") = py::none(), py::arg("frames") = py::none(),
-           py::arg("sanitize_names") = false)
-      .def("bvh_text", [](const MotionFile& f, const std::optional<std::string>& order, const py::object& frames, bool sanitize) {
-             const BvhWriteOptions o = bvh_options(order, frames, sanitize);
+           py::arg("sanitize_names") = false, py::arg("keep_position_channels") = false)
+      .def("bvh_text", [](const MotionFile& f, const std::optional<std::string>& order, const py::object& frames, bool sanitize,
+                          bool keep) {
+             const BvhWriteOptions o = bvh_options(order, frames, sanitize, keep);
              py::gil_scoped_release nogil;
              return write_bvh(f.skeleton, f.motion, o);
-           }, py::arg("order") = py::none(), py::arg("frames") = py::none(), py::arg("sanitize_names") = false)
+           }, py::arg("order") = py::none(), py::arg("frames") = py::none(), py::arg("sanitize_names") = false,
+           py::arg("keep_position_channels") = false)
       .def("gltf_bytes", [](const MotionFile& f, const py::object& frames, bool binary) {
              GltfWriteOptions o;
              o.frames = frame_range(frames);

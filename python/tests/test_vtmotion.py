@@ -154,11 +154,11 @@ def test_retarget_writes_the_commands_motion(tmp_path, walk):
         cli("retarget", WALK, "--scale", "legs=1.2", "--method", method, "--frames", frames, "-o", out,
             "--summary", tmp_path / f"{method}.json")
         motion, summary = vtmotion.retarget(walk, scale="legs=1.2", method=method, frames=frames)
-        motion.write(tmp_path / f"py_{method}.bvh")
+        motion.write(tmp_path / f"py_{method}.bvh", keep_position_channels=True)
         assert (tmp_path / f"py_{method}.bvh").read_bytes() == out.read_bytes(), method
         want = json.loads((tmp_path / f"{method}.json").read_text())
         for key in ("method", "frames", "leg_ratio", "source_height", "target_height", "mapped", "contacts",
-                    "term_cost", "solver_iterations", "target_unmapped"):
+                    "term_cost", "solver_iterations", "target_unmapped", "target_bridges", "unconverged_frames"):
             assert summary[key] == want[key], (method, key)
 
 

@@ -84,11 +84,15 @@ class Motion:
         (x, y, z, w) (scipy's and glTF's order), "matrix" gives (frames, joints, 3, 3). The world rotation
         of a joint is its parent's times its own; its world position its parent's plus the parent's world
         rotation times its translation (OFFSET, or the position channels where it has them)."""
-    def write(self, path: PathT, order: Optional[str] = None, frames: Frames = None, sanitize_names: bool = False) -> None:
+    def write(self, path: PathT, order: Optional[str] = None, frames: Frames = None, sanitize_names: bool = False,
+              keep_position_channels: bool = False) -> None:
         """Writes BVH, or glTF 2.0 when the name ends in .glb or .gltf, atomically (a temporary file renamed).
         order ("ZXY", ...) rewrites every joint's rotation channels, sanitize_names replaces ':' and '.' in
-        names (three.js): both concern BVH only. The same files as `vtmotion convert IN -o path`."""
-    def bvh_text(self, order: Optional[str] = None, frames: Frames = None, sanitize_names: bool = False) -> str:
+        names (three.js), keep_position_channels keeps every joint's position channels (what `retarget`
+        writes, so the result drops into the target rig): all concern BVH only. The same files as
+        `vtmotion convert IN -o path`."""
+    def bvh_text(self, order: Optional[str] = None, frames: Frames = None, sanitize_names: bool = False,
+                 keep_position_channels: bool = False) -> str:
         """The BVH text write() would write."""
     def gltf_bytes(self, frames: Frames = None, binary: bool = True) -> bytes:
         """The glTF 2.0 asset (GLB when binary, else JSON text) write() would write for .glb/.gltf."""
@@ -139,7 +143,8 @@ def retarget(source: Motion, target: Optional[Motion] = None, scale: Optional[st
     "copy"; weights "contact=3000,feasibility=10"; hands "relative" or "absolute"; contacts=False plants no
     feet; map/source_map a built-in profile name or a profile JSON file. Returns (motion, summary): the
     summary has the keys of `vtmotion retarget --summary` except source/output file names and the outside
-    shares (check() the source and result for those). The motion is the one the command writes."""
+    shares (check() the source and result for those). The motion is the one the command writes:
+    motion.write(path, keep_position_channels=True) gives its file."""
 
 def sample(skeleton: Motion, count: int = 100, seed: int = 1, method: str = "vt", model: Optional[PathT] = None,
            threads: int = 1, reject: bool = True, feet_on_floor: bool = True, random_heading: bool = False,

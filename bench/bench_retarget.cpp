@@ -4,6 +4,8 @@
 //   ninja -C build bench_retarget && ./build/bench_retarget --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 
 #include "vtmotion/body_scale.hpp"
@@ -23,6 +25,7 @@ struct Case {
     target.skeleton = vtmotion::scale_skeleton(source.skeleton, map, vtmotion::parse_scale_spec("thigh=1.4,shin=0.8"));
     model = vtmotion::read_default_model();
     fields = std::make_unique<vtmotion::RegionPenaltyModel>(model);
+    fields->fields();  // built here (they are lazy), not in the first timed solve
   }
 };
 
@@ -55,13 +58,26 @@ void BM_PenaltyFieldsStartUp(benchmark::State& s) {
   const Case& c = the_case();
   for (auto _ : s) {
     vtmotion::RegionPenaltyModel m(c.model);
-    benchmark::DoNotOptimize(&m);
+    benchmark::DoNotOptimize(m.fields().data());
   }
+}
+// The same fields read back from a cache folder (written once before the timing).
+void BM_PenaltyFieldsFromCache(benchmark::State& s) {
+  const Case& c = the_case();
+  const auto folder = std::filesystem::temp_directory_path() / ("vtmotion_bench_fields_" + std::to_string(::getpid()));
+  vtmotion::RegionPenaltyModel(c.model, {}, {}, folder).fields();
+  for (auto _ : s) {
+    vtmotion::RegionPenaltyModel m(c.model, {}, {}, folder);
+    benchmark::DoNotOptimize(m.fields().data());
+    if (m.cached_count() != static_cast<int>(m.fields().size())) s.SkipWithError("the cache was not used");
+  }
+  std::filesystem::remove_all(folder);
 }
 BENCHMARK(BM_RetargetCopy)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RetargetIk)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RetargetVt)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PenaltyFieldsStartUp)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_PenaltyFieldsFromCache)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 }  // namespace
 

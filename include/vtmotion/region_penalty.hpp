@@ -21,7 +21,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -90,6 +92,7 @@ bool bone_direction_in_reference_frame(const Eigen::Matrix<T, 3, 1>& x_r3, const
 struct RegionDistanceFieldOptions {
   int face_resolution = 96;        // texels per cube-face edge (texel ~ 1.2 deg at a face centre, 0.7 at a corner)
   double border_spacing_deg = 0.25;  // spacing of the sample points put on the region's border
+  bool operator==(const RegionDistanceFieldOptions&) const = default;
 };
 
 // Signed angular distance (degrees) to the border of a region given as an inside mask over
@@ -104,8 +107,17 @@ class RegionDistanceField {
   // From a feasible region's inside() mask (the same cells as FeasibleRegion::contains).
   explicit RegionDistanceField(const FeasibleRegion& region, const RegionDistanceFieldOptions& options = {});
 
+  // A field whose texel grid was built before (by the constructor above, with the same mask and options;
+  // see read_cached_distance_field): only the border points are recomputed. Throws Error on the same bad
+  // input as the constructor, or when the grid has the wrong size or a non-finite value.
+  static RegionDistanceField from_grid(std::vector<std::uint8_t> inside, int zeta_bins, int omega_bins, double bin_deg,
+                                       const RegionDistanceFieldOptions& options, std::vector<double> grid);
+
   bool empty() const { return grid_.empty(); }
   int face_resolution() const { return n_; }
+  const RegionDistanceFieldOptions& options() const { return options_; }
+  // The padded texel grid: 6 faces x (face_resolution + 8)^2 values in degrees.
+  const std::vector<double>& grid() const { return grid_; }
   int zeta_bins() const { return zeta_bins_; }
   int omega_bins() const { return omega_bins_; }
   double bin_deg() const { return bin_deg_; }
@@ -127,8 +139,10 @@ class RegionDistanceField {
  private:
   static constexpr int kPad = 4;  // padding texels around each face (blend zone plus B-spline support)
   double texel(int face, int i, int j) const { return grid_[(static_cast<size_t>(face) * m_ + j) * m_ + i]; }
-  void build(const RegionDistanceFieldOptions& options);
+  void validate_and_place_border(const RegionDistanceFieldOptions& options);
+  void build_grid();
 
+  RegionDistanceFieldOptions options_;
   int zeta_bins_ = 0, omega_bins_ = 0;
   double bin_deg_ = 0;
   std::vector<std::uint8_t> inside_;
@@ -283,21 +297,51 @@ class RegionPenaltyCost {
 RegionPenaltyOptions calibrated_penalty_options(const RestCalibration& calibration, std::size_t k,
                                                 RegionPenaltyOptions base = {});
 
+// Version of the texel grid that RegionDistanceField builds: bump it whenever the construction
+// (src/regions/region_penalty.cpp) changes, so that cached fields of the old construction are rebuilt.
+inline constexpr std::uint32_t kDistanceFieldBuildVersion = 1;
+
+// A field cache file holds one field: the build version, the mask and options it was built from, the
+// texel grid and a checksum of all of it. read_cached_distance_field returns the field only when the file
+// is intact and was built from exactly this mask and these options (nullopt otherwise: missing, stale,
+// truncated or corrupt; never throws). write_cached_distance_field writes a temporary file in the same
+// folder and renames it over `file` (readers see the old file or the new one, never a partial one);
+// false when it cannot (a read-only folder, a full disk), never throws.
+std::optional<RegionDistanceField> read_cached_distance_field(const std::filesystem::path& file,
+                                                              const std::vector<std::uint8_t>& inside, int zeta_bins,
+                                                              int omega_bins, double bin_deg,
+                                                              const RegionDistanceFieldOptions& options);
+bool write_cached_distance_field(const std::filesystem::path& file, const RegionDistanceField& field);
+
+// The folder of field cache files kept next to a model file: "<model file>.fields".
+std::filesystem::path distance_field_cache_folder(const std::filesystem::path& model_file);
+
 // The distance fields of every joint of a model (the feasible regions built with `region_options`),
 // looked up by joint name: what a solver needs to add one RegionPenaltyCost per joint.
+// Fields are built lazily, one joint at a time on its first find(): a solver whose target has a few of
+// the model's joints pays for those alone. find() is thread-safe; once a joint's field is built it does
+// not allocate. With a cache folder (distance_field_cache_folder of the model file), a joint's field is
+// read from "<folder>/<joint>.field" when that file was built from the same region and options, and is
+// written there after a build otherwise (silently skipped where the folder cannot be written).
+// Copies share the fields.
 class RegionPenaltyModel {
  public:
   RegionPenaltyModel() = default;
   // Joints whose region is empty (no counts) are left out.
   explicit RegionPenaltyModel(const RegionModel& model, const FeasibleRegionOptions& region_options = {},
-                              const RegionDistanceFieldOptions& field_options = {});
+                              const RegionDistanceFieldOptions& field_options = {},
+                              const std::filesystem::path& cache_folder = {});
+  // nullptr for a joint the model does not have or whose region is empty.
   std::shared_ptr<const RegionDistanceField> find(const std::string& joint) const;
-  const std::vector<std::pair<std::string, std::shared_ptr<const RegionDistanceField>>>& fields() const {
-    return fields_;
-  }
+  // Every joint's field (builds those not built yet), in the model's joint order.
+  const std::vector<std::pair<std::string, std::shared_ptr<const RegionDistanceField>>>& fields() const;
+  // How many fields were built here and how many read from the cache (so far).
+  int built_count() const;
+  int cached_count() const;
 
  private:
-  std::vector<std::pair<std::string, std::shared_ptr<const RegionDistanceField>>> fields_;
+  struct State;
+  std::shared_ptr<State> state_;
 };
 
 }  // namespace vtmotion

@@ -273,8 +273,12 @@ int run_retarget(const RetargetArgs& a) {
   std::optional<RegionModel> model;
   std::optional<RegionPenaltyModel> fields;
   const bool wants_model = a.method == "vt" || !a.model.empty() || !a.summary.empty();
-  if (wants_model) model = load_model_or_default(a.model, nullptr, a.table);
-  if (a.method == "vt") fields.emplace(*model);
+  std::string model_path;
+  if (wants_model) model = load_model_or_default(a.model, &model_path, a.table);
+  // The penalty's distance fields, cached next to the model file (rebuilt where the cache is stale).
+  if (a.method == "vt")
+    fields.emplace(*model, FeasibleRegionOptions{}, RegionDistanceFieldOptions{},
+                   model_path.empty() ? std::filesystem::path{} : distance_field_cache_folder(model_path));
   // Several BVH sources with -o DIR: in parallel, a failing file reported and skipped.
   const bool asf_pair = a.inputs.size() == 2 && (a.inputs[0].ends_with(".asf") || a.inputs[1].ends_with(".asf"));
   if (a.inputs.size() == 1 || asf_pair) {

@@ -44,19 +44,68 @@ Eigen::Vector3d face_direction(int face, double s, double t) {
 RegionDistanceField::RegionDistanceField(std::vector<std::uint8_t> inside, int zeta_bins, int omega_bins, double bin_deg,
                                          const RegionDistanceFieldOptions& options)
     : zeta_bins_(zeta_bins), omega_bins_(omega_bins), bin_deg_(bin_deg), inside_(std::move(inside)) {
-  if (!(bin_deg > 0.0) || zeta_bins <= 0 || omega_bins <= 0 || std::abs(zeta_bins * bin_deg - 180.0) > 1e-9 * 180.0 ||
-      std::abs(omega_bins * bin_deg - 360.0) > 1e-9 * 360.0)
+  validate_and_place_border(options);
+  build_grid();
+}
+
+RegionDistanceField RegionDistanceField::from_grid(std::vector<std::uint8_t> inside, int zeta_bins, int omega_bins,
+                                                   double bin_deg, const RegionDistanceFieldOptions& options,
+                                                   std::vector<double> grid) {
+  RegionDistanceField f;
+  f.zeta_bins_ = zeta_bins;
+  f.omega_bins_ = omega_bins;
+  f.bin_deg_ = bin_deg;
+  f.inside_ = std::move(inside);
+  f.validate_and_place_border(options);
+  if (grid.size() != static_cast<size_t>(6) * f.m_ * f.m_)
+    throw Error("region distance field: the grid has " + std::to_string(grid.size()) + " texels, expected " +
+                std::to_string(6 * f.m_ * f.m_));
+  if (!std::all_of(grid.begin(), grid.end(), [](double v) { return std::isfinite(v) && std::abs(v) <= 180.0; }))
+    throw Error("region distance field: the grid has a value outside [-180, 180] degrees");
+  f.grid_ = std::move(grid);
+  return f;
+}
+
+void RegionDistanceField::validate_and_place_border(const RegionDistanceFieldOptions& options) {
+  if (!(bin_deg_ > 0.0) || zeta_bins_ <= 0 || omega_bins_ <= 0 || std::abs(zeta_bins_ * bin_deg_ - 180.0) > 1e-9 * 180.0 ||
+      std::abs(omega_bins_ * bin_deg_ - 360.0) > 1e-9 * 360.0)
     throw Error("region distance field: the grid must be 180/bin x 360/bin cells");
-  if (inside_.size() != static_cast<size_t>(zeta_bins) * omega_bins)
+  if (inside_.size() != static_cast<size_t>(zeta_bins_) * omega_bins_)
     throw Error("region distance field: the mask has " + std::to_string(inside_.size()) + " cells, expected " +
-                std::to_string(zeta_bins * omega_bins));
+                std::to_string(zeta_bins_ * omega_bins_));
   if (std::none_of(inside_.begin(), inside_.end(), [](std::uint8_t c) { return c != 0; }))
     throw Error("region distance field: the region is empty");
   if (options.face_resolution < 8 || options.face_resolution > 1024)
     throw Error("region distance field: face resolution must be in [8, 1024]");
   if (!(options.border_spacing_deg > 0.0) || options.border_spacing_deg > 10.0)
     throw Error("region distance field: border spacing must be in (0, 10] degrees");
-  build(options);
+  options_ = options;
+  n_ = options.face_resolution;
+  m_ = n_ + 2 * kPad;
+  h_ = 2.0 / n_;
+  blend_ = 2.0 * h_;
+
+  // 1. Border points.
+  border_.clear();
+  const double spacing = options.border_spacing_deg;
+  auto in = [&](int z, int w) { return inside_[static_cast<size_t>(z) * omega_bins_ + ((w % omega_bins_) + omega_bins_) % omega_bins_] != 0; };
+  for (int z = 0; z < zeta_bins_; ++z) {
+    for (int w = 0; w < omega_bins_; ++w) {
+      // Edge at constant omega = (w + 1) * bin between columns w and w + 1, zeta over the row.
+      if (in(z, w) != in(z, w + 1)) {
+        const int k = std::max(1, static_cast<int>(std::ceil(bin_deg_ / spacing)));
+        for (int q = 0; q <= k; ++q)
+          border_.push_back(direction_from_vector_torsion((z + q / double(k)) * bin_deg_, (w + 1) * bin_deg_));
+      }
+      // Edge at constant zeta = (z + 1) * bin between rows z and z + 1, omega over the column.
+      if (z + 1 < zeta_bins_ && in(z, w) != in(z + 1, w)) {
+        const double zeta = (z + 1) * bin_deg_;
+        const double length = bin_deg_ * std::sin(zeta / kDegPerRad);
+        const int k = std::max(1, static_cast<int>(std::ceil(length / spacing)));
+        for (int q = 0; q <= k; ++q) border_.push_back(direction_from_vector_torsion(zeta, (w + q / double(k)) * bin_deg_));
+      }
+    }
+  }
 }
 
 bool RegionDistanceField::mask_contains(double zeta_deg, double omega_deg) const {
@@ -81,33 +130,7 @@ double RegionDistanceField::reference_signed_distance_deg(const Eigen::Vector3d&
   return mask_contains(d) ? -best : best;
 }
 
-void RegionDistanceField::build(const RegionDistanceFieldOptions& options) {
-  // 1. Border points.
-  border_.clear();
-  const double spacing = options.border_spacing_deg;
-  auto in = [&](int z, int w) { return inside_[static_cast<size_t>(z) * omega_bins_ + ((w % omega_bins_) + omega_bins_) % omega_bins_] != 0; };
-  for (int z = 0; z < zeta_bins_; ++z) {
-    for (int w = 0; w < omega_bins_; ++w) {
-      // Edge at constant omega = (w + 1) * bin between columns w and w + 1, zeta over the row.
-      if (in(z, w) != in(z, w + 1)) {
-        const int k = std::max(1, static_cast<int>(std::ceil(bin_deg_ / spacing)));
-        for (int q = 0; q <= k; ++q)
-          border_.push_back(direction_from_vector_torsion((z + q / double(k)) * bin_deg_, (w + 1) * bin_deg_));
-      }
-      // Edge at constant zeta = (z + 1) * bin between rows z and z + 1, omega over the column.
-      if (z + 1 < zeta_bins_ && in(z, w) != in(z + 1, w)) {
-        const double zeta = (z + 1) * bin_deg_;
-        const double length = bin_deg_ * std::sin(zeta / kDegPerRad);
-        const int k = std::max(1, static_cast<int>(std::ceil(length / spacing)));
-        for (int q = 0; q <= k; ++q) border_.push_back(direction_from_vector_torsion(zeta, (w + q / double(k)) * bin_deg_));
-      }
-    }
-  }
-
-  n_ = options.face_resolution;
-  m_ = n_ + 2 * kPad;
-  h_ = 2.0 / n_;
-  blend_ = 2.0 * h_;
+void RegionDistanceField::build_grid() {
   grid_.assign(static_cast<size_t>(6) * m_ * m_, -180.0);
   if (border_.empty()) return;  // every cell inside: a constant field, the penalty is 0 everywhere
 

@@ -55,6 +55,47 @@ TEST(BenchCsv, RoundTripKeepsTextNumbersAndMissingValues) {
   EXPECT_EQ(bench_csv(back), csv);  // writing what was read gives the same text
 }
 
+// Bone lengths are scored against the body as written to its file (bodies/BODY/MOTION.bvh), not against
+// the solver's skeleton (which the output carries by construction: that error was 0 in every row).
+// The body file is changed between the two cases of one body: the second case must see it.
+TEST(BenchBoneLengths, AreScoredAgainstTheWrittenBodyFile) {
+  struct {
+    fs::path path = fs::temp_directory_path() / ("vtmotion-bench-bones-" + std::to_string(::getpid()));
+  } tmp;
+  fs::remove_all(tmp.path);
+  struct Cleanup {
+    fs::path p;
+    ~Cleanup() { std::error_code ec; fs::remove_all(p, ec); }
+  } cleanup{tmp.path};
+  BenchOptions o;
+  o.motions = {{"walk", fs::path(VTMOTION_SOURCE_DIR) / "examples" / "02_01.bvh"}};
+  o.bodies = {{"child", "head=1.3,legs=0.75,arms=0.8,spine=0.8", {}, false, false, ""}};
+  o.methods = {RetargetMethod::ik, RetargetMethod::copy};  // ik runs first (the solving cases lead)
+  o.max_frames = 20;
+  o.threads = 1;
+  o.out_dir = tmp.path;
+  const fs::path body = tmp.path / "bodies" / "child" / "walk.bvh";
+  Eigen::Vector3d thigh = Eigen::Vector3d::Zero();
+  o.on_case = [&](int done, int, const BenchRow&) {
+    if (done != 1) return;
+    MotionFile b = read_bvh(body);
+    std::vector<Joint> joints = b.skeleton.joints();
+    for (Joint& j : joints)
+      if (j.name == "LeftLeg") thigh = j.offset, j.offset *= 1.1;
+    write_text_file_atomic(body, write_bvh(Skeleton(std::move(joints)), b.motion));
+  };
+  const std::vector<BenchRow> rows = run_bench(o);
+  ASSERT_EQ(rows.size(), 2u);
+  for (const auto& r : rows) ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_GT(thigh.norm(), 0);
+  const BenchRow& ik = rows[0].method == "ik" ? rows[0] : rows[1];
+  const BenchRow& copy = rows[0].method == "copy" ? rows[0] : rows[1];
+  EXPECT_LT(ik.value("bone_length_error_H"), 1e-6);
+  // The copy's thigh is 0.1 of a thigh shorter than the (changed) body file's.
+  const double height = read_measured_motion({(tmp.path / copy.output).string()}).height;
+  EXPECT_NEAR(copy.value("bone_length_error_H"), 0.1 * thigh.norm() / height, 1e-5 * thigh.norm() / height);
+}
+
 TEST(BenchCsv, BadTextIsAnErrorWithItsLine) {
   const std::string header = "kind,body,motion,method,ok,error,frames,seconds,output,drift_mean_L\n";
   auto line_of = [](const std::string& text) {

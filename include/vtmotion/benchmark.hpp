@@ -101,14 +101,19 @@ std::vector<BenchCase> bench_cases(const BenchOptions& options);
 // The cases of this shard.
 std::vector<BenchCase> shard_cases(const std::vector<BenchCase>& cases, int index, int count);
 
-// Runs this shard's cases on a pool of threads; a failing case gets ok = false and its error. Writes the
-// outputs (BVH) under out_dir/cases and, for scaled bodies, the body's skeleton under out_dir/bodies.
+// Runs this shard's cases on a pool of threads; a failing case gets ok = false and its error (a motion
+// with no frames among them). Writes the outputs (BVH) under out_dir/cases and, for scaled bodies, the
+// body's skeleton under out_dir/bodies; bone lengths are scored against the body as read from its file
+// (the scaled body's file, the target file, the commercial file), never the solver's skeleton.
 std::vector<BenchRow> run_bench(const BenchOptions& options);
 
 // A file-name-safe form of a label: letters, digits, '-', '_' and '.' kept, others '_'.
 std::string bench_file_stem(std::string_view label);
 // Where run_bench writes a case's output, relative to out_dir.
 std::filesystem::path bench_output_path(const BenchCase& c);
+// Where run_bench writes a scaled body (its skeleton and one posture of the source) for a suite case,
+// relative to out_dir: the file the case's bone lengths are scored against.
+std::filesystem::path bench_body_path(const BenchCase& c);
 
 // CSV: kind, body, motion, method, ok, error, frames, seconds, output, then every score column (the
 // union of the rows' columns, in first-seen order). Quoted as RFC 4180; NaN written empty.

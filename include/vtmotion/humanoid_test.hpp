@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "vtmotion/bvh.hpp"
+#include "vtmotion/error.hpp"
 #include "vtmotion/humanoid.hpp"
 #include "vtmotion/motion.hpp"
 #include "vtmotion/skeleton.hpp"
@@ -56,7 +57,19 @@ std::string humanoid_posture_failure(const Skeleton& skeleton, const HumanoidMap
 // The rest pose, then (when it fails and `motion` is given) frame 0 and kHumanoidExtraFrames more.
 HumanoidTest test_humanoid(const Skeleton& skeleton, const HumanoidMapping& mapping, const Motion* motion = nullptr);
 
-// Throws Error "SOURCE: not a humanoid (...): REASON; ..." unless the motion passes test_humanoid.
+// A rig the humanoid test refuses: the file and what failed, for a message naming the caller's options.
+class NotHumanoidError : public Error {
+ public:
+  NotHumanoidError(std::string file, std::string reason, const std::string& message)
+      : Error(message), file_(std::move(file)), reason_(std::move(reason)) {}
+  const std::string& file() const { return file_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string file_, reason_;
+};
+
+// Throws NotHumanoidError "SOURCE: not a humanoid (REASON); ..." unless the motion passes test_humanoid.
 void require_humanoid(const MotionFile& motion, const HumanoidMapping& mapping);
 // The mapping every command that measures human postures uses: with an explicit profile, that profile's
 // mapping, untested (the way to analyse a rig the test refuses); without one, the detected mapping, which

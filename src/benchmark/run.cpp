@@ -60,7 +60,7 @@ BenchRow run_case(const BenchOptions& o, const BenchCase& c, const Judges& judge
     so.regions = o.judge_model ? &judges.regions : nullptr;
     so.regions2 = o.judge_model2 ? &judges.regions2 : nullptr;
     fs::path scored;
-    Skeleton target_skeleton;
+    Skeleton target_skeleton;  // the body the output must carry, read from its file (never the solver's)
     if (c.method == "commercial") {
       scored = target_file;
       row.output = target_file.string();
@@ -92,7 +92,13 @@ BenchRow run_case(const BenchOptions& o, const BenchCase& c, const Judges& judge
       }
       if (ro.method == RetargetMethod::vt && (!ro.model || !ro.fields)) throw Error("method vt needs the solver's model");
       const RetargetResult r = retarget(source, target, ro);
-      target_skeleton = r.skeleton;
+      if (body && target_file.empty()) {
+        const fs::path written = o.out_dir / bench_body_path(c);
+        if (!fs::exists(written)) throw Error("the body file " + written.string() + " was not written");
+        target_skeleton = read_bvh(written).skeleton;
+      } else {
+        target_skeleton = target.skeleton;
+      }
       const fs::path rel = bench_output_path(c);
       scored = o.out_dir / rel;
       row.output = rel.generic_string();
@@ -125,6 +131,7 @@ void write_scaled_bodies(const BenchOptions& o, const std::vector<BenchCase>& ca
     if (!done.insert({c.body_index, c.motion_index}).second) continue;
     try {
       const MotionFile source = read_bvh(o.motions.at(static_cast<std::size_t>(c.motion_index)).file);
+      if (source.motion.frame_count < 1) continue;  // its cases fail with the retarget's reason
       const BenchBody& body = o.bodies[static_cast<std::size_t>(c.body_index)];
       const Skeleton scaled = scale_skeleton(source.skeleton, map_humanoid(source.skeleton), parse_scale_spec(body.scale));
       Motion one;
@@ -133,7 +140,7 @@ void write_scaled_bodies(const BenchOptions& o, const std::vector<BenchCase>& ca
       one.frame_count = 1;
       const auto f0 = source.motion.frame(std::min(1, source.motion.frame_count - 1));
       one.values.assign(f0.begin(), f0.end());
-      const fs::path file = o.out_dir / "bodies" / bench_file_stem(c.body) / (bench_file_stem(c.motion) + ".bvh");
+      const fs::path file = o.out_dir / bench_body_path(c);
       fs::create_directories(file.parent_path());
       write_text_file_atomic(file, write_bvh(scaled, one));
     } catch (const std::exception&) {
@@ -159,6 +166,10 @@ std::string bench_file_stem(std::string_view label) {
 fs::path bench_output_path(const BenchCase& c) {
   const std::string body = c.kind == "suite" ? bench_file_stem(c.body) : "commercial";
   return fs::path("cases") / body / (bench_file_stem(c.motion) + "." + c.method + ".bvh");
+}
+
+fs::path bench_body_path(const BenchCase& c) {
+  return fs::path("bodies") / bench_file_stem(c.body) / (bench_file_stem(c.motion) + ".bvh");
 }
 
 std::vector<BenchCase> bench_cases(const BenchOptions& o) {

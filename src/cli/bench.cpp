@@ -2,6 +2,7 @@
 //               [--shard K/N] [--merge DIR...]: the adaptation-quality benchmark.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +12,7 @@
 
 #include "cli/arguments.hpp"
 #include "cli/common.hpp"
+#include "cli/outputs.hpp"
 #include "cli/view_options.hpp"
 #include "vtmotion/benchmark.hpp"
 #include "vtmotion/bvh.hpp"
@@ -51,6 +53,12 @@ std::vector<std::string> split_list(const std::string& s) {
   return out;
 }
 
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
 std::vector<BenchMotion> choose_motions(const BenchArgs& a, const fs::path& data) {
   if (a.motions.empty()) {
     auto m = builtin_bench_motions(data);
@@ -61,9 +69,59 @@ std::vector<BenchMotion> choose_motions(const BenchArgs& a, const fs::path& data
   std::vector<BenchMotion> m;
   for (const auto& in : collect_motion_inputs(a.motions)) {
     if (!in.skeleton.empty()) throw Error(in.motion.string() + ": the benchmark takes BVH motions");
-    m.push_back({in.motion.stem().string(), in.motion});
+    const std::string name = in.motion.stem().string();
+    // Rows and case files are named by the motion: two motions of one name would overwrite each other.
+    for (const auto& other : m)
+      if (bench_file_stem(other.name) == bench_file_stem(name))
+        throw UsageError("--motions: '" + other.file.string() + "' and '" + in.motion.string() +
+                         "' are both named '" + name + "' (rows and case files are named by the motion); rename one");
+    m.push_back({name, in.motion});
   }
+  if (m.empty()) throw Error("--motions " + join(a.motions) + ": no BVH motions there");
   return m;
+}
+
+// One --bodies value: suite names separated by commas (a name that holds commas, "short arms, hands
+// absolute", is matched whole) and BVH files.
+std::vector<BenchBody> parse_bodies(const std::string& item, const std::vector<BenchBody>& suite) {
+  auto trimmed = [](std::string t) {
+    t.erase(0, t.find_first_not_of(' '));
+    return t;
+  };
+  auto suite_body = [&](const std::string& name) -> const BenchBody* {
+    for (const auto& b : suite)
+      if (b.name == name) return &b;
+    return nullptr;
+  };
+  std::vector<std::string> pieces;
+  std::stringstream in(item);
+  for (std::string piece; std::getline(in, piece, ',');) pieces.push_back(piece);
+  std::vector<BenchBody> out;
+  std::error_code ec;
+  if (!suite_body(item) && fs::is_regular_file(item, ec)) return {{fs::path(item).stem().string(), "", item, false, false, ""}};
+  for (std::size_t i = 0; i < pieces.size();) {
+    // The longest run of pieces that names a suite body, else one piece that is a file.
+    const BenchBody* found = nullptr;
+    std::size_t used = 1;
+    std::string name;
+    for (std::size_t k = i; k < pieces.size(); ++k) {
+      name += (k > i ? "," : "") + pieces[k];
+      if (const BenchBody* b = suite_body(trimmed(name))) found = b, used = k - i + 1;
+    }
+    const std::string piece = trimmed(pieces[i]);
+    if (found) {
+      out.push_back(*found);
+    } else if (!piece.empty()) {
+      if (!fs::is_regular_file(piece, ec)) {
+        std::string names;
+        for (const auto& b : suite) names += (names.empty() ? "" : "; ") + b.name;
+        throw UsageError("--bodies: '" + piece + "' is neither a file nor a body of the suite (" + names + ")");
+      }
+      out.push_back({fs::path(piece).stem().string(), "", piece, false, false, ""});
+    }
+    i += used;
+  }
+  return out;
 }
 
 std::vector<BenchBody> choose_bodies(const BenchArgs& a, const fs::path& data) {
@@ -76,20 +134,17 @@ std::vector<BenchBody> choose_bodies(const BenchArgs& a, const fs::path& data) {
     return q;
   }
   std::vector<BenchBody> out;
-  for (const auto& item : a.bodies) {
-    bool found = false;
-    for (const auto& name : split_list(item))
-      for (const auto& b : suite)
-        if (b.name == name) out.push_back(b), found = true;
-    if (found) continue;
-    if (fs::exists(item)) {
-      out.push_back({fs::path(item).stem().string(), "", item, false, false, ""});
-      continue;
+  for (const auto& item : a.bodies)
+    for (BenchBody& b : parse_bodies(item, suite)) {
+      // Rows and files are named by the body: two bodies of one name would overwrite each other.
+      for (const auto& other : out)
+        if (bench_file_stem(other.name) == bench_file_stem(b.name))
+          throw UsageError("--bodies: '" + b.name + "' given twice" +
+                           (other.name == b.name ? std::string() : " (as '" + other.name + "')") +
+                           " (rows and files are named by the body)");
+      out.push_back(std::move(b));
     }
-    std::string names;
-    for (const auto& b : suite) names += (names.empty() ? "" : ", ") + b.name;
-    throw UsageError("--bodies: '" + item + "' is neither a file nor a body of the suite (" + names + ")");
-  }
+  if (out.empty()) throw UsageError("--bodies: give 'suite', names of the suite or BVH files");
   return out;
 }
 
@@ -98,6 +153,7 @@ std::vector<RetargetMethod> choose_methods(const std::string& s) {
   for (const auto& item : split_list(s)) {
     const auto k = parse_retarget_method(item);
     if (!k) throw UsageError("--methods: '" + item + "' is not copy, ik or vt");
+    if (std::find(m.begin(), m.end(), *k) != m.end()) throw UsageError("--methods: '" + item + "' given twice");
     m.push_back(*k);
   }
   if (m.empty()) throw UsageError("--methods: give at least one of copy, ik, vt");
@@ -113,12 +169,6 @@ RegionModel learned_model(const std::vector<MotionInput>& inputs, const fs::path
   fs::create_directories(cache.parent_path());
   write_region_model(r.model, cache);
   return std::move(r.model);
-}
-
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
 }
 
 void write_report(const fs::path& out, const std::vector<BenchRow>& rows, const BenchReportInfo& info, const BenchOptions* o,
@@ -156,13 +206,51 @@ void print_summary(const std::vector<BenchRow>& rows, const fs::path& out, doubl
     if (!r.ok) std::cout << fmt::format("  failed: {} / {} / {}: {}\n", r.body, r.motion, r.method, r.error);
 }
 
+// The folders a run writes in -o DIR (the library's cases/ and bodies/, the report's plots/, filmstrips/ and
+// pages/) and its two files, against everything it reads, before any work (outputs.hpp).
+void check_bench_files(const BenchArgs& a, const BenchOptions* o, const std::vector<fs::path>& merged_csv) {
+  RunFiles files;
+  const fs::path out = a.output;
+  for (const char* folder : {"cases", "bodies", "plots", "filmstrips", "pages"})
+    files.output_folder((out / folder).string(), "the output folder");
+  files.output((out / "report.md").string(), "the report");
+  files.output((out / "results.csv").string(), "the results");
+  for (const auto& m : a.motions) {
+    std::error_code ec;
+    if (fs::is_directory(m, ec)) files.input_folder(m, "--motions folder");
+  }
+  if (o) {
+    for (const auto& m : o->motions) files.input(m.file.string(), "motion");
+    for (const auto& b : o->bodies)
+      if (!b.target_file.empty()) files.input(b.target_file.string(), "body");
+    for (const auto& t : o->commercial) {
+      files.input(t.source.string(), "commercial trial's source");
+      files.input(t.file.string(), "commercial trial");
+    }
+  }
+  if (!a.solver_model.empty()) files.input(a.solver_model, "--solver-model");
+  if (!a.judge_model.empty()) files.input(a.judge_model, "--judge-model");
+  for (std::size_t i = 0; i < merged_csv.size(); ++i) {
+    for (std::size_t k = 0; k < i; ++k)
+      if (same_file(merged_csv[i].string(), merged_csv[k].string()))
+        throw UsageError("--merge: '" + merged_csv[i].string() + "' is given twice (its rows would be counted twice)");
+    files.input(merged_csv[i].string(), "--merge shard");
+  }
+  files.check();
+}
+
 int run_merge(const BenchArgs& a) {
   std::vector<BenchRow> rows;
   const fs::path out = a.output;
-  fs::create_directories(out);
+  std::vector<fs::path> shards;
   for (const auto& dir : a.merge) {
     const fs::path csv = fs::is_directory(dir) ? fs::path(dir) / "results.csv" : fs::path(dir);
     if (!fs::exists(csv)) throw Error(csv.string() + ": no such file (give shard folders or their results.csv)");
+    shards.push_back(csv);
+  }
+  check_bench_files(a, nullptr, shards);
+  fs::create_directories(out);
+  for (const fs::path& csv : shards) {
     auto part = read_bench_csv(read_text_file(csv), csv.string());
     for (auto& r : part) {
       // Outputs relative to the merged folder, so the pictures find them.
@@ -171,6 +259,10 @@ int run_merge(const BenchArgs& a) {
         const fs::path rel = fs::relative(csv.parent_path() / r.output, out, ec);
         if (!ec) r.output = rel.generic_string();
       }
+      for (const auto& seen : rows)
+        if (seen.kind == r.kind && seen.body == r.body && seen.motion == r.motion && seen.method == r.method)
+          throw Error(csv.string() + ": the case " + r.body + " / " + r.motion + " / " + r.method +
+                      " is in two shards (merge each shard once)");
       rows.push_back(std::move(r));
     }
   }
@@ -219,6 +311,7 @@ int run_bench(const BenchArgs& a) {
   if (!a.weights.empty()) parse_weights(a.weights, o.weights);
   o.out_dir = out;
   o.threads = a.jobs;
+  check_bench_files(a, &o, {});
   fs::create_directories(out);
 
   // Models: the solver's, and two judges (the shipped model, and one learned from people the solver's
@@ -294,7 +387,7 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--judge-model", a->judge_model, "the held-out judge's model (default: learned from the other half)");
   app.add_option("--shard", a->shard, "run only shard K of N: cases i (0-based, fixed order) with i % N == K-1");
   app.add_option("--merge", a->merge, "join shard folders (their results.csv) into one report in -o DIR");
-  app.add_option("--jobs", a->jobs, "parallel cases (default: all cores)");
+  app.add_option("--jobs", a->jobs, "parallel cases (default 0: all cores)")->check(non_negative());
   app.add_option("--weights", a->weights, "the solver's term weights, as retarget --weights (e.g. feasibility=30)");
   app.add_option("--three", a->three,
                  "three.js package folder for the viewer pages (default: $VTMOTION_THREE_DIR, build/threejs; none found: no pages)");
@@ -306,6 +399,9 @@ void setup(CLI::App& app, Runner& run) {
     for (const auto& b : a->bodies) c += " --bodies \"" + b + "\"";
     if (a->methods != "copy,ik,vt") c += " --methods " + a->methods;
     if (a->quick) c += " --quick";
+    if (!a->data.empty()) c += " --data " + a->data;
+    if (!a->solver_model.empty()) c += " --solver-model " + a->solver_model;
+    if (!a->judge_model.empty()) c += " --judge-model " + a->judge_model;
     if (!a->weights.empty()) c += " --weights " + a->weights;
     if (a->no_commercial) c += " --no-commercial";
     if (a->no_split) c += " --no-split";

@@ -8,7 +8,9 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "cli/arguments.hpp"
 #include "cli/common.hpp"
+#include "cli/outputs.hpp"
 #include "cli/region_options.hpp"
 #include "cli/view_options.hpp"
 #include "vtmotion/body_scale.hpp"
@@ -16,6 +18,7 @@
 #include "vtmotion/check.hpp"
 #include "vtmotion/filmstrip.hpp"
 #include "vtmotion/gltf_writer.hpp"
+#include "vtmotion/humanoid_test.hpp"
 #include "vtmotion/learn.hpp"
 #include "vtmotion/metrics.hpp"
 #include "vtmotion/retarget.hpp"
@@ -149,16 +152,123 @@ std::string view_page(const RetargetArgs& a, const MotionFile& source, const Ret
   return build_view_page({src, out}, vo).html;
 }
 
-void require_distinct(const std::string& in, const std::string& out) {
-  std::error_code ec;
-  if (std::filesystem::exists(out, ec) && std::filesystem::equivalent(in, out, ec))
-    throw Error("the output '" + out + "' is the input file: refusing to overwrite it");
+// The command line checked and parsed before any file is read: every mistake in it is a usage error.
+struct Usage {
+  RetargetMethod method = RetargetMethod::vt;
+  RetargetWeights weights;
+  FrameRange frames{};
+  bool hands_absolute = false;
+  std::map<std::string, double> scale;  // --scale, parsed
+};
+
+Usage parse_usage(const RetargetArgs& a) {
+  Usage u;
+  if (a.target.empty() == a.scale.empty())
+    throw UsageError(a.target.empty() ? "give the target body: --target TARGET.bvh or --scale SPEC"
+                                      : "give --target TARGET.bvh or --scale SPEC, not both");
+  if (a.output.empty()) throw UsageError("-o: give a file name ('-' for standard output)");
+  const auto method = parse_retarget_method(a.method);
+  if (!method) throw UsageError("--method: must be vt, ik or copy, not '" + a.method + "'");
+  u.method = *method;
+  if (!a.weights.empty()) {
+    try {
+      parse_weights(a.weights, u.weights);
+    } catch (const Error& e) {
+      throw UsageError(std::string("--weights: ") + e.what());
+    }
+  }
+  if (!a.frames.empty()) u.frames = frame_range_argument(a.frames, false);
+  if (a.hands != "relative" && a.hands != "absolute")
+    throw UsageError("--hands: must be relative or absolute, not '" + a.hands + "'");
+  u.hands_absolute = a.hands == "absolute";
+  if (!a.scale.empty()) {
+    try {
+      u.scale = parse_scale_spec(a.scale);
+    } catch (const Error& e) {
+      throw UsageError(std::string("--scale: ") + e.what());
+    }
+  }
+  return u;
 }
 
-int run_one(const RetargetArgs& a, const std::vector<std::string>& inputs, const std::string& output,
-            const RegionModel* model, const RegionPenaltyModel* fields, bool progress, std::string* summary_text) {
+// One source (a BVH, or SKELETON.asf MOTION.amc) and what it writes.
+struct Job {
+  std::vector<std::string> inputs;
+  std::string output, summary;
+};
+
+bool several_sources(const RetargetArgs& a) {
+  const bool asf_pair = a.inputs.size() == 2 && (a.inputs[0].ends_with(".asf") || a.inputs[1].ends_with(".asf"));
+  return a.inputs.size() > 1 && !asf_pair;
+}
+
+bool has_suffix(const std::string& s, const char* suffix) {
+  std::string e = std::filesystem::path(s).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e == suffix;
+}
+
+// Every job's files, named before any work. With several sources -o and --summary are folders, each
+// source writing its stem there.
+std::vector<Job> plan_jobs(const RetargetArgs& a) {
+  namespace fs = std::filesystem;
+  if (!several_sources(a)) return {{a.inputs, a.output, a.summary}};
+  if (!a.filmstrip.empty() || !a.view.empty())
+    throw UsageError(std::string(a.view.empty() ? "--filmstrip" : "--view") +
+                     " shows one retarget: give one source (several sources write only BVH and summaries)");
+  auto folder = [](const std::string& path, const char* option, const char* ext) {
+    std::error_code ec;
+    if (path == "-" || has_suffix(path, ext) || (fs::exists(path, ec) && !fs::is_directory(path, ec)))
+      throw UsageError(std::string("with several sources, ") + option + " names a folder, not '" + path +
+                       "' (one file per source is written in it)");
+  };
+  folder(a.output, "-o", ".bvh");
+  if (!a.summary.empty()) folder(a.summary, "--summary", ".json");
+  std::vector<Job> jobs;
+  for (const auto& in : a.inputs) {
+    const std::string stem = fs::path(in).stem().string();
+    Job j{{in}, (fs::path(a.output) / (stem + ".bvh")).string(), ""};
+    if (!a.summary.empty()) j.summary = (fs::path(a.summary) / (stem + ".json")).string();
+    jobs.push_back(std::move(j));
+  }
+  return jobs;
+}
+
+// What the run reads and writes, checked together (outputs.hpp) before any work.
+void check_files(const RetargetArgs& a, const std::vector<Job>& jobs) {
+  RunFiles files;
+  for (const Job& j : jobs) files.inputs(j.inputs, "SOURCE");
+  if (!a.target.empty()) files.input(a.target, "--target");
+  if (!a.map.empty() && !find_builtin_profile(a.map)) files.input(a.map, "--map file");
+  if (!a.source_map.empty() && !find_builtin_profile(a.source_map)) files.input(a.source_map, "--source-map file");
+  if (!a.model.empty()) files.input(a.model, "--model");
+  const bool several = jobs.size() > 1;
+  for (const Job& j : jobs) {
+    files.output(j.output, several ? "the output of " + j.inputs.back() : std::string("-o"));
+    if (!j.summary.empty()) files.output(j.summary, several ? "the summary of " + j.inputs.back() : std::string("--summary"));
+  }
+  if (!a.filmstrip.empty()) files.output(a.filmstrip, "--filmstrip");
+  if (!a.view.empty()) files.output(a.view, "--view");
+  files.check();
+  if (!several) {
+    for (const auto& [path, option] : {std::pair{a.output, "-o"}, {a.summary, "--summary"}, {a.filmstrip, "--filmstrip"},
+                                       {a.view, "--view"}})
+      require_writable_place(path, option);
+  }
+}
+
+// The target rig profile's refusal names retarget's own options (the library names --profile).
+[[noreturn]] void rethrow_not_humanoid(const NotHumanoidError& e, const RetargetArgs& a) {
+  const bool is_target = !a.target.empty() && e.file() == a.target;
+  throw Error(e.file() + ": not a humanoid (" + e.reason() + "); give a rig profile to map it anyway: " +
+              (is_target ? "--map" : "--source-map") + " generic, or a profile file");
+}
+
+int run_one(const RetargetArgs& a, const Usage& u, const Job& job, const RegionModel* model,
+            const RegionPenaltyModel* fields, bool progress, std::string* summary_text) {
+  const std::vector<std::string>& inputs = job.inputs;
+  const std::string& output = job.output;
   const MotionFile source = load_motion(inputs);
-  for (const auto& in : inputs) require_distinct(in, output);
   if (!a.view.empty()) resolve_three_dir("");  // fail before the work when three.js is missing
   RigProfile src_storage, tgt_storage;
   RetargetOptions opt;
@@ -169,18 +279,15 @@ int run_one(const RetargetArgs& a, const std::vector<std::string>& inputs, const
     target = load_motion({a.target});
   } else {
     const HumanoidMapping ms = map_humanoid(source.skeleton, opt.source_profile);
-    target.skeleton = scale_skeleton(source.skeleton, ms, parse_scale_spec(a.scale));
+    target.skeleton = scale_skeleton(source.skeleton, ms, u.scale);
     target.motion = source.motion;  // same channels: frame 0 serves when the rest pose is not standing
     target.source = "scaled(" + a.scale + ")";
     opt.target_profile = opt.source_profile;
   }
-  const auto method = parse_retarget_method(a.method);
-  if (!method) throw Error("--method must be vt, ik or copy, not '" + a.method + "'");
-  opt.method = *method;
-  if (!a.weights.empty()) parse_weights(a.weights, opt.weights);
-  if (!a.frames.empty()) opt.frames = parse_frame_range(a.frames.c_str(), false);
-  if (a.hands != "relative" && a.hands != "absolute") throw Error("--hands must be relative or absolute");
-  opt.hands_absolute = a.hands == "absolute";
+  opt.method = u.method;
+  opt.weights = u.weights;
+  opt.frames = u.frames;
+  opt.hands_absolute = u.hands_absolute;
   opt.contacts = !a.no_contacts;
   opt.model = model;
   opt.fields = fields;
@@ -196,7 +303,13 @@ int run_one(const RetargetArgs& a, const std::vector<std::string>& inputs, const
     if (done == total) std::fprintf(stderr, "\n");
     std::fflush(stderr);
   };
-  RetargetResult r = retarget(source, target, opt);
+  std::optional<RetargetResult> result;
+  try {
+    result = retarget(source, target, opt);
+  } catch (const NotHumanoidError& e) {
+    rethrow_not_humanoid(e, a);
+  }
+  RetargetResult& r = *result;
   const BvhWriteOptions wo = a.minimal_channels ? BvhWriteOptions{} : retarget_write_options();
   const std::string bvh = write_motion_for(output, r.skeleton, r.motion, wo);  // BVH, or glTF for .glb/.gltf
   std::optional<CheckResult> before, after;
@@ -243,7 +356,7 @@ int run_one(const RetargetArgs& a, const std::vector<std::string>& inputs, const
   write_output(output, bvh);
   const nlohmann::json j = summary_json(r, inputs.back(), output, before ? &*before : nullptr, after ? &*after : nullptr,
                                         range, score, score_error);
-  if (!a.summary.empty() && summary_text) *summary_text = j.dump(2) + "\n";
+  if (!job.summary.empty() && summary_text) *summary_text = j.dump(2) + "\n";
   if (!a.filmstrip.empty())
     write_output(a.filmstrip, side_by_side(source, r, range, "source: " + inputs.back(), a.method + ": " + output));
   if (!a.view.empty()) write_output(a.view, page);
@@ -269,53 +382,52 @@ int run_one(const RetargetArgs& a, const std::vector<std::string>& inputs, const
 }
 
 int run_retarget(const RetargetArgs& a) {
-  if (a.target.empty() == a.scale.empty()) throw Error("give either --target TARGET.bvh or --scale SPEC");
+  const Usage u = parse_usage(a);
+  const std::vector<Job> jobs = plan_jobs(a);
+  check_files(a, jobs);
   std::optional<RegionModel> model;
   std::optional<RegionPenaltyModel> fields;
-  const bool wants_model = a.method == "vt" || !a.model.empty() || !a.summary.empty();
+  const bool wants_model = u.method == RetargetMethod::vt || !a.model.empty() || !a.summary.empty();
   std::string model_path;
   if (wants_model) model = load_model_or_default(a.model, &model_path, a.table);
   // The penalty's distance fields, cached next to the model file (rebuilt where the cache is stale).
-  if (a.method == "vt")
+  if (u.method == RetargetMethod::vt)
     fields.emplace(*model, FeasibleRegionOptions{}, RegionDistanceFieldOptions{},
                    model_path.empty() ? std::filesystem::path{} : distance_field_cache_folder(model_path));
-  // Several BVH sources with -o DIR: in parallel, a failing file reported and skipped.
-  const bool asf_pair = a.inputs.size() == 2 && (a.inputs[0].ends_with(".asf") || a.inputs[1].ends_with(".asf"));
-  if (a.inputs.size() == 1 || asf_pair) {
+  if (jobs.size() == 1) {
     std::string summary;
-    run_one(a, a.inputs, a.output, model ? &*model : nullptr, fields ? &*fields : nullptr, true, &summary);
+    run_one(a, u, jobs[0], model ? &*model : nullptr, fields ? &*fields : nullptr, true, &summary);
     if (!a.summary.empty()) write_output(a.summary, summary);
     return 0;
   }
+  // Several BVH sources with -o DIR: in parallel, a failing file reported and skipped.
   std::error_code ec;
   std::filesystem::create_directories(a.output, ec);
-  if (!std::filesystem::is_directory(a.output)) throw Error("with several sources, -o must be a folder: " + a.output);
-  if (!a.summary.empty()) std::filesystem::create_directories(a.summary, ec);
-  const int jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
+  if (!std::filesystem::is_directory(a.output)) throw Error("cannot make the folder '" + a.output + "'");
+  if (!a.summary.empty()) {
+    std::filesystem::create_directories(a.summary, ec);
+    if (!std::filesystem::is_directory(a.summary)) throw Error("cannot make the folder '" + a.summary + "'");
+  }
+  const int threads = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::atomic<std::size_t> next{0};
   std::atomic<int> failed{0};
   std::mutex io;
   auto worker = [&] {
-    for (std::size_t i; (i = next++) < a.inputs.size();) {
-      const std::string& in = a.inputs[i];
-      const std::string stem = std::filesystem::path(in).stem().string();
-      const std::string out = (std::filesystem::path(a.output) / (stem + ".bvh")).string();
+    for (std::size_t i; (i = next++) < jobs.size();) {
+      const Job& job = jobs[i];
       try {
         std::string summary;
-        RetargetArgs one = a;
-        one.filmstrip.clear();
-        one.view.clear();
-        run_one(one, {in}, out, model ? &*model : nullptr, fields ? &*fields : nullptr, false, &summary);
-        if (!a.summary.empty()) write_output((std::filesystem::path(a.summary) / (stem + ".json")).string(), summary);
+        run_one(a, u, job, model ? &*model : nullptr, fields ? &*fields : nullptr, false, &summary);
+        if (!job.summary.empty()) write_output(job.summary, summary);
       } catch (const std::exception& e) {
         std::lock_guard lock(io);
-        std::cerr << "error: " << in << ": " << e.what() << " (skipped)\n";
+        std::cerr << "error: " << job.inputs.back() << ": " << e.what() << " (skipped)\n";
         ++failed;
       }
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 0; t < std::min<int>(jobs, static_cast<int>(a.inputs.size())); ++t) pool.emplace_back(worker);
+  for (int t = 0; t < std::min<int>(threads, static_cast<int>(jobs.size())); ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   return failed ? 1 : 0;
 }
@@ -356,7 +468,7 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--view", a->view,
                  "also write a viewer page (HTML, see vtmotion view): source and result side by side, contacts from "
                  "this retarget; three.js from $VTMOTION_THREE_DIR or build/threejs");
-  app.add_option("--jobs", a->jobs, "parallel files with several sources (default: all cores)");
+  app.add_option("--jobs", a->jobs, "parallel files with several sources (default 0: all cores)")->check(non_negative());
   run = [a] { return run_retarget(*a); };
 }
 Register reg("retarget", setup);

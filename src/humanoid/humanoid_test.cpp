@@ -181,17 +181,19 @@ HumanoidTest test_humanoid(const Skeleton& sk, const HumanoidMapping& map, const
 }
 
 namespace {
-std::string refusal_of(const MotionFile& motion, const HumanoidMapping& mapping) {
-  const HumanoidTest t = test_humanoid(motion.skeleton, mapping, &motion.motion);
-  if (t.humanoid) return {};
+std::string refusal_message(const MotionFile& motion, const HumanoidTest& t) {
   return motion.source + ": not a humanoid (" + t.reason +
          "); give a rig profile (--profile generic, or a profile file) to map it anyway";
+}
+std::string refusal_of(const MotionFile& motion, const HumanoidMapping& mapping) {
+  const HumanoidTest t = test_humanoid(motion.skeleton, mapping, &motion.motion);
+  return t.humanoid ? std::string() : refusal_message(motion, t);
 }
 }  // namespace
 
 void require_humanoid(const MotionFile& motion, const HumanoidMapping& mapping) {
-  const std::string refusal = refusal_of(motion, mapping);
-  if (!refusal.empty()) throw Error(refusal);
+  const HumanoidTest t = test_humanoid(motion.skeleton, mapping, &motion.motion);
+  if (!t.humanoid) throw NotHumanoidError(motion.source, t.reason, refusal_message(motion, t));
 }
 
 HumanoidMapping map_humanoid_if_tested(const MotionFile& motion, const RigProfile* profile, std::string& refusal) {

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_run.hpp"
 #include "vtmotion/benchmark.hpp"
 #include "vtmotion/bvh.hpp"
@@ -246,6 +248,45 @@ TEST_F(BenchOutputs, SuiteNamesWithCommasAreSelectedAndTheReportKeepsTheCommand)
   // The merged report replaces the shard's own files.
   const CliResult onto = in_dir("bench --merge out -o out");
   EXPECT_EQ(onto.status, 2) << onto.err;
+}
+
+}  // namespace
+}  // namespace vtmotion
+
+namespace vtmotion {
+namespace {
+
+// score: the heading option, the residual heading error and the warnings on standard error and in JSON.
+TEST_F(CliOutputs, ScoreWarnsAndReportsTheResidualHeading) {
+  put_walk(dir_ / "long.bvh", 200);
+  {
+    MotionFile m = read_bvh(dir_ / "long.bvh");
+    Motion late;
+    late.channel_count = m.motion.channel_count;
+    late.frame_time = m.motion.frame_time;
+    for (int f = 100; f < 140; ++f) {
+      const auto row = m.motion.frame(f);
+      late.values.insert(late.values.end(), row.begin(), row.end());
+      ++late.frame_count;
+    }
+    write_text_file_atomic(dir_ / "late.bvh", write_bvh(m.skeleton, late));
+  }
+  const CliResult same = in_dir("score long.bvh long.bvh --no-model --json");
+  ASSERT_EQ(same.status, 0) << same.err;
+  const auto j = nlohmann::json::parse(same.out);
+  EXPECT_EQ(j["heading_error_deg"].get<double>(), 0.0);
+  EXPECT_TRUE(j["warnings"].empty());
+  EXPECT_EQ(same.err.find("warning"), std::string::npos) << same.err;
+  // Frames 100 to 139 start 0.83 s into the source, outside the +-0.25 s searched.
+  const CliResult late = in_dir("score long.bvh late.bvh --no-model --json");
+  ASSERT_EQ(late.status, 0) << late.err;
+  EXPECT_NE(late.err.find("warning: the best time offset"), std::string::npos) << late.err;
+  EXPECT_EQ(nlohmann::json::parse(late.out)["warnings"].size(), 1u);
+  const CliResult given = in_dir("score long.bvh late.bvh --no-model --time-offset 0.8333333 --heading exact");
+  ASSERT_EQ(given.status, 0) << given.err;
+  EXPECT_EQ(given.err.find("warning"), std::string::npos) << given.err;
+  EXPECT_NE(given.out.find("residual heading error 0.00 deg"), std::string::npos) << given.out;
+  EXPECT_EQ(in_dir("score long.bvh late.bvh --heading sideways").status, 2);
 }
 
 }  // namespace

@@ -2,8 +2,10 @@
 // a known speed, a known heading turn, a known floor offset, a known jerk, contact runs and gaps, bad input.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <sstream>
 #include <string>
@@ -165,10 +167,10 @@ std::vector<double> standing() {
 }
 
 MotionFile make_motion(int frames, double frame_time, const std::function<void(int, double, std::vector<double>&)>& pose,
-                       const std::string& name = "synthetic.bvh") {
+                       const std::string& name = "synthetic.bvh", const std::string& hierarchy = kHierarchy) {
   std::ostringstream text;
   text.precision(17);
-  text << kHierarchy << "MOTION\nFrames: " << frames << "\nFrame Time: " << frame_time << "\n";
+  text << hierarchy << "MOTION\nFrames: " << frames << "\nFrame Time: " << frame_time << "\n";
   for (int f = 0; f < frames; ++f) {
     std::vector<double> v = standing();
     pose(f, f * frame_time, v);
@@ -327,33 +329,71 @@ TEST(Metrics, DriftIsTheLargestDistanceFromTheRunsFirstFrame) {
   EXPECT_NEAR(r.output_plant.drift_mean, 0.02 * std::sin(M_PI * 49 / 99.0), 1e-12);
 }
 
-TEST(Metrics, KnownHeadingTurnIsRecoveredAndUndone) {
-  // The output is the source (a walk-like swing of the legs and arms, moving along z) turned by 120
-  // degrees about the vertical and moved elsewhere.
-  const double dt = 1.0 / 60, turn = 120.0;
-  auto swing = [](int, double t, std::vector<double>& c) {
-    c[2] += 60.0 * t;
-    c[rot(LUpLeg, 1)] = 25.0 * std::sin(2 * M_PI * t);
-    c[rot(RUpLeg, 1)] = -25.0 * std::sin(2 * M_PI * t);
-    c[rot(LLeg, 1)] = 20.0 + 20.0 * std::sin(2 * M_PI * t);
-    c[rot(LArm, 1)] = 30.0 * std::sin(2 * M_PI * t);
-  };
-  const MeasuredMotion s = measured(90, dt, swing);
-  const MeasuredMotion o = measured(90, dt, [&](int f, double t, std::vector<double>& c) {
-    swing(f, t, c);
+namespace {
+
+// The output is the source (a walk-like swing of the legs and arms, moving along z) turned by `turn`
+// degrees about the vertical and moved elsewhere.
+void swing(int, double t, std::vector<double>& c) {
+  c[2] += 60.0 * t;
+  c[rot(LUpLeg, 1)] = 25.0 * std::sin(2 * M_PI * t);
+  c[rot(RUpLeg, 1)] = -25.0 * std::sin(2 * M_PI * t);
+  c[rot(LLeg, 1)] = 20.0 + 20.0 * std::sin(2 * M_PI * t);
+  c[rot(LArm, 1)] = 30.0 * std::sin(2 * M_PI * t);
+}
+MeasuredMotion turned(const std::function<void(int, double, std::vector<double>&)>& pose, double turn, int frames = 90) {
+  return measured(frames, 1.0 / 60, [&](int f, double t, std::vector<double>& c) {
+    pose(f, t, c);
     const double a = turn * M_PI / 180, x = c[0], z = c[2];
     c[0] = std::cos(a) * x + std::sin(a) * z + 300.0;  // Ry(a) applied to the root position
     c[2] = -std::sin(a) * x + std::cos(a) * z - 50.0;
     c[3] += turn;  // Yrotation first: the whole body turns
   });
+}
+
+}  // namespace
+
+TEST(Metrics, KnownHeadingTurnIsUndoneExactlyWhenAsked) {
+  const MeasuredMotion s = measured(90, 1.0 / 60, swing), o = turned(swing, 120.0);
   ScoreOptions opt;
   opt.time_offset = 0.0;
+  opt.heading = HeadingAlignment::exact;
   const ScoreResult r = score_motion(s, o, opt);
-  EXPECT_NEAR(r.heading_deg, -turn, 1e-9);  // turning the output back onto the source
+  EXPECT_NEAR(r.heading_deg, -120.0, 1e-9);  // turning the output back onto the source
+  EXPECT_NEAR(r.heading_error_deg, 0.0, 1e-9);
   for (const auto& p : r.pose) EXPECT_NEAR(p.mean_deg, 0.0, 1e-5) << p.group;
   EXPECT_NEAR(r.hands_error_max, 0.0, 1e-9);
   EXPECT_NEAR(r.head_error_max, 0.0, 1e-9);
   EXPECT_NEAR(r.jerk_ratio, 1.0, 1e-9);
+}
+
+// By default the heading is aligned by quarter turns (DOMAIN 6): a rig facing another way by convention
+// (90 or 180 degrees) scores as the unturned copy; any other turn of the whole motion shows, as the residual
+// heading error and in the pose figures.
+TEST(Metrics, HeadingIsAlignedByQuarterTurnsAndTheRestShows) {
+  const MeasuredMotion s = measured(90, 1.0 / 60, swing);
+  ScoreOptions opt;
+  opt.time_offset = 0.0;
+  for (const double turn : {90.0, 180.0, -90.0}) {
+    const ScoreResult r = score_motion(s, turned(swing, turn), opt);
+    EXPECT_NEAR(std::remainder(r.heading_deg + turn, 360.0), 0.0, 1e-9) << turn;
+    EXPECT_NEAR(r.heading_error_deg, 0.0, 1e-9) << turn;
+    for (const auto& p : r.pose) EXPECT_NEAR(p.mean_deg, 0.0, 1e-5) << turn << " " << p.group;
+  }
+  const ScoreResult r120 = score_motion(s, turned(swing, 120.0), opt);
+  EXPECT_NEAR(r120.heading_deg, -90.0, 1e-9);
+  EXPECT_NEAR(r120.heading_error_deg, 30.0, 1e-9);
+  // Standing still, turned by 10 degrees: the toe bone (0, -4, 10) turns by the angle between it and
+  // Ry(10 deg) of it, in every frame; before, exact alignment hid the turn (0 degrees).
+  const MeasuredMotion still_s = measured(40, 1.0 / 60, still);
+  const ScoreResult r10 = score_motion(still_s, turned(still, 10.0, 40), opt);
+  EXPECT_NEAR(r10.heading_deg, 0.0, 1e-12);
+  EXPECT_NEAR(r10.heading_error_deg, 10.0, 1e-9);
+  const Eigen::Vector3d toe(0, -4, 10);
+  const double a = 10.0 * M_PI / 180;
+  const Eigen::Vector3d toe_turned(toe.x() * std::cos(a) + toe.z() * std::sin(a), toe.y(), -toe.x() * std::sin(a) + toe.z() * std::cos(a));
+  const double expected = std::atan2(toe.cross(toe_turned).norm(), toe.dot(toe_turned)) * 180 / M_PI;
+  EXPECT_NEAR(r10.pose[2].mean_deg, expected, 1e-6) << r10.pose[2].group;
+  ASSERT_EQ(r10.pose[2].group, "foot");
 }
 
 TEST(Metrics, FloorOffsetAndPenetrationOfALoweredBody) {
@@ -498,4 +538,53 @@ TEST(Metrics, BadInputsGiveClearErrors) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("joints the target skeleton does not have: LeftUpLeg"), std::string::npos) << e.what();
   }
+}
+
+namespace {
+// The synthetic rig with arms of 60 + 60 (longer than the legs' 80: not a humanoid's proportions).
+std::string long_armed_hierarchy() {
+  std::string h = kHierarchy;
+  for (const char* from : {"OFFSET 25 0 0", "OFFSET -25 0 0"})
+    for (std::size_t at; (at = h.find(from)) != std::string::npos;)
+      h.replace(at, std::strlen(from), from[7] == '-' ? "OFFSET -60 0 0" : "OFFSET 60 0 0");
+  return h;
+}
+}  // namespace
+
+TEST(Metrics, ScoresThatMayMisleadAreWarned) {
+  const MeasuredMotion s = measured(120, 1.0 / 60, swing);
+  ScoreOptions searched;
+  // The same motion at the same times: no warning.
+  EXPECT_TRUE(score_motion(s, measured(120, 1.0 / 60, swing), searched).warnings.empty());
+  // The output starts 0.5 s into the source: the best offset searched lies at the window's edge.
+  const MeasuredMotion late = measured(60, 1.0 / 60, [](int f, double t, std::vector<double>& c) { swing(f, t + 0.5, c); });
+  const ScoreResult edge = score_motion(s, late, searched);
+  EXPECT_NEAR(std::abs(edge.time_offset), 0.25, 1e-9);
+  ASSERT_EQ(edge.warnings.size(), 1u);
+  EXPECT_NE(edge.warnings[0].find("edge of the window searched"), std::string::npos) << edge.warnings[0];
+  ScoreOptions given;
+  given.time_offset = 0.5;
+  const ScoreResult right = score_motion(s, late, given);
+  EXPECT_TRUE(right.warnings.empty()) << right.warnings.front();
+  EXPECT_NEAR(right.pose[0].mean_deg, 0.0, 1e-6);
+  // Another motion: thighs 60 degrees forward and arms raised by 60 degrees: limbs 60 degrees off.
+  const MeasuredMotion other = measured(120, 1.0 / 60, [](int f, double t, std::vector<double>& c) {
+    swing(f, t, c);
+    c[rot(LUpLeg, 1)] = c[rot(RUpLeg, 1)] = -60.0;
+    c[rot(LLeg, 1)] = 0;
+    c[rot(LArm, 1)] = 0;
+    c[rot(LArm, 0)] = -20.0;
+    c[rot(RArm, 0)] = 20.0;
+  });
+  given.time_offset = 0.0;
+  const ScoreResult diff = score_motion(s, other, given);
+  ASSERT_EQ(diff.warnings.size(), 1u);
+  EXPECT_NE(diff.warnings[0].find("do not look like the same motion"), std::string::npos) << diff.warnings[0];
+  // A rig the humanoid test refuses (arms longer than legs) is warned about, whichever side it is on.
+  const MeasuredMotion beast = measure_motion(make_motion(120, 1.0 / 60, swing, "beast.bvh", long_armed_hierarchy()));
+  const ScoreResult b = score_motion(s, beast, given);
+  ASSERT_FALSE(b.warnings.empty());
+  EXPECT_NE(b.warnings[0].find("output beast.bvh: not a humanoid"), std::string::npos) << b.warnings[0];
+  EXPECT_NE(score_motion(beast, s, given).warnings.at(0).find("source beast.bvh: not a humanoid"), std::string::npos);
+  EXPECT_NE(score_json(b).find("\"warnings\""), std::string::npos);
 }

@@ -176,7 +176,10 @@ TEST(MetricsReal, SixteenIcloneRetargetsPooled) {
   REQUIRE_SHARED(kData / "cmu-ccbase");
   const std::vector<ScorePair> pairs = iclone_pairs();
   ASSERT_EQ(pairs.size(), 16u);
-  const std::vector<ScoreRow> rows = score_pairs(pairs, {}, 2);
+  // Issue 11's figures were measured with the heading aligned exactly at the first compared frame.
+  ScoreOptions exact;
+  exact.heading = HeadingAlignment::exact;
+  const std::vector<ScoreRow> rows = score_pairs(pairs, exact, 2);
   std::vector<double> sum(score_columns(rows[0].result).size(), 0.0);
   std::vector<std::string> names;
   for (const auto& row : rows) {
@@ -212,6 +215,22 @@ TEST(MetricsReal, SixteenIcloneRetargetsPooled) {
   EXPECT_NEAR(pooled("source_drift_mean_L"), 0.0254, 0.0005);
   // Two source frames (1/60 s), except 0 for the three with a T-pose.
   EXPECT_NEAR(pooled("time_offset_s"), 13.0 / 16 * 2 * 0.0083333, 1e-9);
+  EXPECT_LT(pooled("heading_error_deg"), 0.2);  // exact alignment leaves nothing but the pelvis' sway
+  // By default (quarter turns, DOMAIN 6) the turns iClone gave whole motions show: 002_04 turned by
+  // 60.4 degrees is aligned by 90 and keeps 29.6; 005_02 (-16.7) keeps 15.8; the pooled residual is 6.09.
+  const std::vector<ScoreRow> quarter = score_pairs(pairs, {}, 2);
+  double residual = 0;
+  for (const auto& row : quarter) {
+    ASSERT_TRUE(row.ok) << row.error;
+    residual += row.result.heading_error_deg / quarter.size();
+    EXPECT_NEAR(std::remainder(row.result.heading_deg, 90.0), 0.0, 1e-9) << row.pair.label;
+    if (row.pair.label.find("002_04") != std::string::npos) {
+      EXPECT_NEAR(row.result.heading_deg, 90.0, 1e-9);
+      EXPECT_NEAR(row.result.heading_error_deg, 29.6, 0.05);
+    }
+  }
+  std::printf("pooled residual heading error %.3f deg\n", residual);
+  EXPECT_NEAR(residual, 6.09, 0.05);
 }
 
 TEST(MetricsReal, ScoreCommand) {

@@ -7,8 +7,10 @@
 // mean head-minus-ankles direction; lengths are in each file's own leg length L (rest thigh + shin, mean of
 // both sides) and body height H (rest bone lengths summed ankle -> hips -> head); the output's frame k is
 // compared with the source at time k * dt_out + offset (linear interpolation between source frames; the
-// offset is given, or searched over +-0.25 s); the output's up axis and heading are turned onto the
-// source's at the first compared frame (the heading angle is reported).
+// offset is given, or searched over +-0.25 s); the output's up axis is turned onto the source's, and its
+// heading by the multiple of 90 degrees nearest the difference at the first compared frame (rigs face
+// other ways by convention; exact alignment is an option): the angle applied and the residual heading
+// error are reported, so a real turn of the whole motion shows.
 #include <Eigen/Core>
 #include <array>
 #include <filesystem>
@@ -137,8 +139,20 @@ PlantFigures plant_figures(const MeasuredMotion& motion, const std::vector<int>&
 // ---------------------------------------------------------------------------------------------
 // Scoring an output against its source.
 
+// How the output's heading is turned onto the source's at the first compared frame (DOMAIN 6).
+enum class HeadingAlignment {
+  quarter_turns,  // by the multiple of 90 degrees nearest the difference (default): a real turn shows
+  exact,          // by the difference itself: a turn of the whole motion is hidden
+};
+
+// Above this mean pose angle (degrees, over the thigh, shin, upper arm and forearm bones) two files are
+// warned to be different motions: real retargets of the benchmark stay below 12.2 degrees (the worst,
+// short arms with absolute hands on the cartwheel), two walks of two people give 21.9.
+inline constexpr double kSameMotionPoseBoundDeg = 18.0;
+
 struct ScoreOptions {
   MeasureOptions source, output;
+  HeadingAlignment heading = HeadingAlignment::quarter_turns;
   std::optional<double> time_offset;  // seconds; nullopt: searched
   double offset_search_seconds = 0.25;
   const Skeleton* target = nullptr;   // bone-length reference (its offsets by joint name); nullptr: the output's own
@@ -182,6 +196,9 @@ struct ScoreResult {
   double time_offset = 0;          // seconds: output frame k is the source at k * dt_out + time_offset
   bool time_offset_searched = false;
   double heading_deg = 0;          // rotation about the source's up applied to the output
+  // Residual heading error: mean over the compared frames of the angle between the source's heading and the
+  // aligned output's (degrees; NaN when no frame defines both headings).
+  double heading_error_deg = kNotMeasured;
   int first_output_frame = 0, compared_frames = 0;
   // Contacts on the source.
   std::array<double, 2> contact_share{0, 0};  // left, right foot: share of source motion frames
@@ -206,6 +223,9 @@ struct ScoreResult {
   std::vector<OutsideFigures> outside;  // one per model given
   double jerk_output = kNotMeasured, jerk_source = kNotMeasured, jerk_ratio = kNotMeasured;  // H per second cubed
   std::vector<std::string> notes;  // what people should know (no contacts on a foot, ...)
+  // Figures that may mislead: the best time offset at the edge of its search window, a pose error above
+  // kSameMotionPoseBoundDeg (not the same motion), an input that fails the humanoid test.
+  std::vector<std::string> warnings;
 };
 
 ScoreResult score_motion(const MeasuredMotion& source, const MeasuredMotion& output, const ScoreOptions& options = {});

@@ -23,6 +23,7 @@ struct ScoreArgs {
   bool no_model = false;
   std::string source_profile, output_profile;
   std::string root_offset = "auto";
+  std::string heading = "quarter";
 };
 
 bool has_extension(const std::string& s, const char* ext) {
@@ -60,7 +61,8 @@ void print_table(const ScoreResult& r) {
       "time:   output frame k = source at k * {:.6g} s {} {:.6g} s ({}); {} frames compared from output frame {}\n",
       r.output.frame_time, r.time_offset < 0 ? "-" : "+", std::abs(r.time_offset), r.time_offset_searched ? "searched" : "given",
       r.compared_frames, r.first_output_frame);
-  std::cout << fmt::format("heading: output turned by {:.1f} deg about the up axis\n\n", r.heading_deg);
+  std::cout << fmt::format("heading: output turned by {:.1f} deg about the up axis; residual heading error {} deg (mean over the compared frames)\n\n",
+                           r.heading_deg, value(r.heading_error_deg, 2));
 
   std::cout << fmt::format("{:<34} {:>10} {:>10}   {}\n", "metric", "output", "source", "unit");
   auto row = [](const std::string& name, double out, double src, const char* unit, int dec) {
@@ -123,6 +125,7 @@ int run_score(const ScoreArgs& a) {
   opt.output.profile = resolve_profile(a.output_profile, op_storage);
   opt.source.root_offset = opt.output.root_offset = root_offset_reading(a.root_offset);
   if (a.time_offset != "auto") opt.time_offset = *parse_seconds(a.time_offset);
+  opt.heading = a.heading == "exact" ? HeadingAlignment::exact : HeadingAlignment::quarter_turns;
   std::optional<MotionFile> target;
   if (!a.target.empty()) {
     target = read_bvh(a.target);
@@ -145,6 +148,7 @@ int run_score(const ScoreArgs& a) {
   for (const auto* m : {&s, &o})
     for (const auto& w : m->file.warnings) std::cerr << ParseError(w.where, w.message).what() << " (warning)\n";
   const ScoreResult r = score_motion(s, o, opt);
+  for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
   if (a.json) std::cout << score_json(r) << "\n";
   else print_table(r);
   return 0;
@@ -159,8 +163,10 @@ void setup(CLI::App& app, Runner& run) {
       "lengths (H), pose fidelity per bone group (degrees), outside share and newly outside with the region "
       "models, jerk ratio. L is a file's rest thigh + shin, H its rest bone lengths ankle -> hips -> head. Output "
       "frame k is compared with the source at k times the output's frame time plus an offset (searched over "
-      "+-0.25 s unless given); an added T-pose frame 0 is left out; up axis and heading are aligned at the "
-      "first compared frame.");
+      "+-0.25 s unless given); an added T-pose frame 0 is left out; the up axis is aligned, and the heading at the "
+      "first compared frame by the nearest quarter turn (--heading exact: exactly), the residual heading error "
+      "reported. Warnings (standard error and the JSON's \"warnings\"): the best offset at the edge of its "
+      "window, a limbs' pose error above 18 degrees (not the same motion), an input that is not a humanoid.");
   auto a = std::make_shared<ScoreArgs>();
   app.add_option("SOURCE OUTPUT", a->files, "the source and the output, each a BVH file or SKELETON.asf MOTION.amc")
       ->required()
@@ -175,6 +181,11 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--model", a->model, "region model for the outside share (default: the shipped model; env VTMOTION_MODEL)");
   app.add_option("--model2", a->model2, "a second region model (for example learned from other subjects)");
   app.add_flag("--no-model", a->no_model, "do not measure the outside share");
+  app.add_option("--heading", a->heading,
+                 "quarter (default: the output's heading turned by the nearest multiple of 90 degrees, so a real "
+                 "turn shows) or exact (turned exactly onto the source's at the first compared frame)")
+      ->default_val("quarter")
+      ->check(CLI::IsMember({"quarter", "exact"}));
   app.add_option("--source-profile", a->source_profile, "rig profile of the source (name or JSON file; default: detected)");
   app.add_option("--output-profile", a->output_profile, "rig profile of the output (name or JSON file; default: detected)");
   app.add_option("--root-offset", a->root_offset,

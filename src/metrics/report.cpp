@@ -46,6 +46,7 @@ std::vector<std::pair<std::string, double>> score_columns(const ScoreResult& r) 
   std::vector<std::pair<std::string, double>> c;
   c.emplace_back("time_offset_s", r.time_offset);
   c.emplace_back("heading_deg", r.heading_deg);
+  c.emplace_back("heading_error_deg", r.heading_error_deg);
   c.emplace_back("compared_frames", r.compared_frames);
   c.emplace_back("contact_share_left", r.contact_share[0]);
   c.emplace_back("contact_share_right", r.contact_share[1]);
@@ -91,6 +92,7 @@ std::string score_json(const ScoreResult& r, int indent) {
   j["time_offset_s"] = r.time_offset;
   j["time_offset_searched"] = r.time_offset_searched;
   j["heading_deg"] = r.heading_deg;
+  j["heading_error_deg"] = num(r.heading_error_deg);
   j["first_output_frame"] = r.first_output_frame;
   j["compared_frames"] = r.compared_frames;
   j["contacts"] = {{"left_share", r.contact_share[0]}, {"right_share", r.contact_share[1]}, {"source_floor", num(r.source_floor)}};
@@ -128,6 +130,7 @@ std::string score_json(const ScoreResult& r, int indent) {
   }
   j["jerk"] = {{"output_H_per_s3", num(r.jerk_output)}, {"source_H_per_s3", num(r.jerk_source)}, {"ratio", num(r.jerk_ratio)}};
   j["notes"] = r.notes;
+  j["warnings"] = r.warnings;
   return j.dump(indent);
 }
 

@@ -11,6 +11,7 @@
 #include "vtmotion/error.hpp"
 #include "vtmotion/kinematics.hpp"
 #include "vtmotion/check.hpp"
+#include "vtmotion/humanoid_test.hpp"
 #include "vtmotion/learn.hpp"
 #include "vtmotion/metrics.hpp"
 
@@ -154,18 +155,43 @@ Eigen::Vector3d heading(const Eigen::Vector3d& left, const Eigen::Vector3d& righ
   return n > 0 ? Eigen::Vector3d(h / n) : Eigen::Vector3d::Zero();
 }
 
+// The signed angle (radians) about up that turns heading `from` onto `to`; 0 when either is undefined.
+double heading_turn(const Eigen::Vector3d& from, const Eigen::Vector3d& to, const Eigen::Vector3d& up) {
+  if (!(from.norm() > 0) || !(to.norm() > 0)) return 0;
+  return std::atan2(from.cross(to).dot(up), from.dot(to));
+}
+
 // world_source_from_world_output: the output's up onto the source's, then its heading at the first
-// compared frame onto the source's there. Returns the heading angle (degrees) through `heading_deg`.
-Eigen::Matrix3d alignment(const MeasuredMotion& s, const MeasuredMotion& o, const TimeBase& tb, double& heading_deg) {
+// compared frame onto the source's there, by the nearest quarter turn or exactly. Returns the heading
+// angle applied (degrees) through `heading_deg`.
+Eigen::Matrix3d alignment(const MeasuredMotion& s, const MeasuredMotion& o, const TimeBase& tb, HeadingAlignment mode,
+                          double& heading_deg) {
   const Eigen::Matrix3d up_rot = Eigen::Quaterniond::FromTwoVectors(o.up, s.up).toRotationMatrix();
   const SourceSample& s0 = tb.samples.front();
   const int k0 = tb.first;
   const Eigen::Vector3d hs = heading(position_at(s, s0, s.upleg[0]), position_at(s, s0, s.upleg[1]), s.up);
   const Eigen::Vector3d ho = heading(up_rot * o.position(k0, o.upleg[0]), up_rot * o.position(k0, o.upleg[1]), s.up);
-  double yaw = 0;
-  if (hs.norm() > 0 && ho.norm() > 0) yaw = std::atan2(ho.cross(hs).dot(s.up), ho.dot(hs));
+  double yaw = heading_turn(ho, hs, s.up);
+  if (mode == HeadingAlignment::quarter_turns) yaw = std::round(yaw / (M_PI / 2)) * (M_PI / 2);
   heading_deg = yaw * 180.0 / M_PI;
   return Eigen::AngleAxisd(yaw, s.up).toRotationMatrix() * up_rot;
+}
+
+// Mean over the compared frames of |the angle between the source's heading and the aligned output's|.
+double heading_error_deg(const MeasuredMotion& s, const MeasuredMotion& o, const TimeBase& tb, const Eigen::Matrix3d& src_from_out) {
+  double sum = 0;
+  int n = 0;
+  for (int r = 0; r < tb.count(); ++r) {
+    const int k = tb.first + r;
+    const SourceSample& smp = tb.samples[r];
+    const Eigen::Vector3d hs = heading(position_at(s, smp, s.upleg[0]), position_at(s, smp, s.upleg[1]), s.up);
+    const Eigen::Vector3d ho =
+        heading(src_from_out * o.position(k, o.upleg[0]), src_from_out * o.position(k, o.upleg[1]), s.up);
+    if (!(hs.norm() > 0) || !(ho.norm() > 0)) continue;
+    sum += std::abs(heading_turn(ho, hs, s.up)) * 180.0 / M_PI;
+    ++n;
+  }
+  return n ? sum / n : kNotMeasured;
 }
 
 // Mean angle (degrees) between mapped bone directions over the compared frames, per group and pooled.
@@ -240,6 +266,15 @@ ScoreResult score_motion(const MeasuredMotion& s, const MeasuredMotion& o, const
   if (s.root_offset_added) r.notes.push_back("source: root positions read as OFFSET + channels");
   if (o.root_offset_added) r.notes.push_back("output: root positions read as OFFSET + channels");
 
+  // The figures assume human bodies: say so when a rig fails the humanoid test (unless a profile was given).
+  for (const auto* m : {&s, &o}) {
+    if ((m == &s ? opt.source : opt.output).profile) continue;
+    const HumanoidTest t = test_humanoid(m->file.skeleton, m->mapping, &m->file.motion);
+    if (!t.humanoid)
+      r.warnings.push_back(cat(m == &s ? "source" : "output", " ", m->name, ": not a humanoid (", t.reason,
+                               "): lengths in L and H and the pose groups assume a human body"));
+  }
+
   const std::vector<MappedBone> bones = mapped_bones(s, o);
   if (bones.empty()) throw Error(cat(o.name, ": no bone maps onto the source ", s.name));
 
@@ -250,7 +285,7 @@ ScoreResult score_motion(const MeasuredMotion& s, const MeasuredMotion& o, const
   auto try_offset = [&](double offset, TimeBase& t, Eigen::Matrix3d& rot, double& hd) {
     t = metrics_detail::time_base(s, o, offset);
     if (t.count() < 4) return kNotMeasured;
-    rot = alignment(s, o, t, hd);
+    rot = alignment(s, o, t, opt.heading, hd);
     return pose_angles(s, o, bones, t, rot).mean;
   };
   if (opt.time_offset) {
@@ -261,6 +296,7 @@ ScoreResult score_motion(const MeasuredMotion& s, const MeasuredMotion& o, const
     const double step = s.frame_time / 2;
     const int steps = static_cast<int>(std::floor(opt.offset_search_seconds / step + 1e-9));
     double best = std::numeric_limits<double>::infinity();
+    int best_k = 0;
     for (int i = 0; i <= 2 * steps; ++i) {
       // 0, +step, -step, +2 step, ...: ties keep the smallest offset.
       const int k = (i + 1) / 2 * (i % 2 ? 1 : -1);
@@ -270,17 +306,24 @@ ScoreResult score_motion(const MeasuredMotion& s, const MeasuredMotion& o, const
       const double e = try_offset(k * step, t, rot, hd);
       if (std::isfinite(e) && e < best - 1e-12) {
         best = e;
+        best_k = k;
         tb = std::move(t);
         src_from_out = rot;
         heading_deg = hd;
       }
     }
+    if (steps > 0 && std::abs(best_k) == steps && std::isfinite(best))
+      r.warnings.push_back(cat("the best time offset, ", fixed(best_k * step, 4), " s, lies at the edge of the window searched (+-",
+                               opt.offset_search_seconds, " s): the output may start elsewhere in the source (a retarget "
+                               "of frames A:B starts at frame A), and the figures may compare the wrong times; give "
+                               "the time offset"));
   }
   if (tb.count() < 4)
     throw Error(cat(o.name, ": only ", std::max(0, tb.count()), " output frames fall within the source's time (offset ",
                     tb.offset, " s); scoring needs at least 4"));
   r.time_offset = tb.offset;
   r.heading_deg = heading_deg;
+  r.heading_error_deg = heading_error_deg(s, o, tb, src_from_out);
   r.first_output_frame = tb.first;
   r.compared_frames = tb.count();
 
@@ -404,6 +447,18 @@ ScoreResult score_motion(const MeasuredMotion& s, const MeasuredMotion& o, const
       f.p95_deg = percentile(p.per_group[g], 95.0);
       r.pose.push_back(std::move(f));
     }
+    double limbs = 0;
+    long long n = 0;
+    for (const char* g : {"thigh", "shin", "upper arm", "forearm"})
+      for (std::size_t i = 0; i < std::size(kGroups); ++i)
+        if (kGroups[i] == std::string_view(g)) {
+          for (double a : p.per_group[i]) limbs += a;
+          n += static_cast<long long>(p.per_group[i].size());
+        }
+    if (n > 0 && limbs / n > kSameMotionPoseBoundDeg)
+      r.warnings.push_back(cat("the limbs' pose error is ", fixed(limbs / n, 1), " degrees (thigh, shin, upper arm and "
+                               "forearm), above ", kSameMotionPoseBoundDeg, ": the two files do not look like the "
+                               "same motion, and the figures compare different motions"));
   }
 
   // Outside share with each model given.

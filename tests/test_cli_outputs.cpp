@@ -147,6 +147,7 @@ TEST_F(CliOutputs, RetargetUsageErrorsExitTwoBeforeAnyFileIsRead) {
       {"--scale all=1.1 --target t.bvh", "not both"},
       {"", "--target"},
       {"--scale all=1.1 --jobs -1", "--jobs"},
+      {"--scale thigh=1.2,shin=1.1,thigh=0.8", "'thigh' is given twice"},
   };
   for (const auto& [args, says] : cases) {
     const CliResult r = in_dir(base + args);
@@ -180,6 +181,30 @@ TEST_F(CliOutputs, RetargetRefusalOfANonHumanoidNamesRetargetsOwnOption) {
   EXPECT_FALSE(fs::exists(dir_ / "out.bvh"));
 }
 
+TEST_F(CliOutputs, SmallMessagesNameTheFileAndAForeignSummaryIsRefused) {
+  // A profile whose "name" is a number: located, in plain words (it was a bare json type_error.302).
+  write("bad-map.json", R"({"name": 3, "joints": {"Hips": "Hips"}})");
+  const CliResult map = retarget("--map bad-map.json -o out.bvh");
+  EXPECT_EQ(map.status, 1) << map.err;
+  EXPECT_NE(map.err.find("bad-map.json"), std::string::npos) << map.err;
+  EXPECT_EQ(map.err.find("[json.exception"), std::string::npos) << map.err;
+  // A source with no frames names the file (it said "frame range [0, 0) is empty").
+  MotionFile m = walk_clip(1);
+  m.motion.values.clear();
+  m.motion.frame_count = 0;
+  write_text_file_atomic(dir_ / "f0.bvh", write_bvh(m.skeleton, m.motion));
+  const CliResult empty = in_dir("retarget f0.bvh --scale all=1.1 --method copy -o out.bvh");
+  EXPECT_EQ(empty.status, 1) << empty.err;
+  EXPECT_NE(empty.err.find("f0.bvh: the motion has no frames"), std::string::npos) << empty.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out.bvh"));
+  // view --summary of a retarget whose files are not on the page (its contacts were drawn anyway).
+  write("other.json", R"({"source": "x.bvh", "output": "y.bvh", "first_frame": 0, "frame_step": 1, "contacts": []})");
+  const CliResult view = in_dir("view walk.bvh --summary other.json -o page.html");
+  EXPECT_EQ(view.status, 2) << view.err;
+  EXPECT_NE(view.err.find("neither file is among the motions given"), std::string::npos) << view.err;
+  EXPECT_FALSE(fs::exists(dir_ / "page.html"));
+}
+
 // bench: no suite data (the body `child` is the source scaled), copy only, small clips.
 class BenchOutputs : public CliOutputs {
  protected:
@@ -204,7 +229,7 @@ TEST_F(BenchOutputs, AZeroFrameMotionFailsItsCaseWithoutACrash) {
   for (const auto& r : rows) {
     EXPECT_EQ(r.ok, r.motion == "walk") << r.motion << ": " << r.error;
     if (r.motion == "f0") {
-      EXPECT_NE(r.error.find("empty"), std::string::npos) << r.error;
+      EXPECT_NE(r.error.find("f0.bvh: the motion has no frames"), std::string::npos) << r.error;
     }
   }
   EXPECT_TRUE(fs::exists(dir_ / "out" / "report.md"));

@@ -70,6 +70,7 @@ BenchRow run_case(const BenchOptions& o, const BenchCase& c, const Judges& judge
       const auto method = parse_retarget_method(c.method);
       if (!method) throw Error("unknown method '" + c.method + "'");
       const MotionFile source = load_motion_input({source_file, source_skeleton});
+      if (source.motion.frame_count == 0) throw Error(source_file.string() + ": the motion has no frames");
       MotionFile target;
       RetargetOptions ro;
       ro.method = *method;

@@ -1,11 +1,13 @@
 // vtmotion retarget SOURCE... -o OUT (--target TARGET.bvh | --scale SPEC) [--method vt|ik|copy] ...
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <thread>
 
 #include "cli/arguments.hpp"
@@ -182,6 +184,15 @@ Usage parse_usage(const RetargetArgs& a) {
     throw UsageError("--hands: must be relative or absolute, not '" + a.hands + "'");
   u.hands_absolute = a.hands == "absolute";
   if (!a.scale.empty()) {
+    // A segment named twice is a mistake (a group then one of its segments is an override).
+    std::vector<std::string> keys;
+    std::stringstream items(a.scale);
+    for (std::string item; std::getline(items, item, ',');) {
+      const std::string key = item.substr(0, item.find('='));
+      if (!key.empty() && std::find(keys.begin(), keys.end(), key) != keys.end())
+        throw UsageError("--scale: '" + key + "' is given twice");
+      keys.push_back(key);
+    }
     try {
       u.scale = parse_scale_spec(a.scale);
     } catch (const Error& e) {
@@ -269,6 +280,7 @@ int run_one(const RetargetArgs& a, const Usage& u, const Job& job, const RegionM
   const std::vector<std::string>& inputs = job.inputs;
   const std::string& output = job.output;
   const MotionFile source = load_motion(inputs);
+  if (source.motion.frame_count == 0) throw Error(inputs.back() + ": the motion has no frames: nothing to retarget");
   if (!a.view.empty()) resolve_three_dir("");  // fail before the work when three.js is missing
   RigProfile src_storage, tgt_storage;
   RetargetOptions opt;

@@ -89,6 +89,17 @@ int run_view(const ViewArgs& a) {
   if (!a.summary.empty()) all_inputs.push_back(a.summary);
   if (!a.model.empty()) all_inputs.push_back(a.model);
   refuse_output_over_inputs(a.output, all_inputs);
+  std::optional<SummaryContacts> summary;
+  if (!a.summary.empty()) {
+    summary = read_summary(a.summary);
+    // The contacts belong to that retarget's source and output: a summary of another retarget is refused.
+    bool matches = false;
+    for (const auto& g : groups)
+      matches = matches || same_file(summary->source, g.back()) || same_file(summary->output, g.back());
+    if (!matches)
+      throw UsageError("--summary " + a.summary + " is of the retarget " + summary->source + " -> " + summary->output +
+                       ", and neither file is among the motions given");
+  }
   ViewPageOptions opt;
   opt.three_dir = resolve_three_dir(a.three);
   opt.near_border_deg = a.near;
@@ -98,8 +109,6 @@ int run_view(const ViewArgs& a) {
     model = load_model_or_default(a.model, nullptr, a.table);
     opt.model = &*model;
   }
-  std::optional<SummaryContacts> summary;
-  if (!a.summary.empty()) summary = read_summary(a.summary);
   RigProfile storage;
   const RigProfile* profile = resolve_profile(a.profile, storage);
   std::vector<ViewMotion> motions;
@@ -111,7 +120,8 @@ int run_view(const ViewArgs& a) {
     vm.profile = profile;
     if (summary) {
       const bool is_source = !summary->source.empty() && same_file(summary->source, groups[i].back());
-      std::vector<ViewContacts> c = summary->contacts;
+      const bool is_output = same_file(summary->output, groups[i].back());
+      std::vector<ViewContacts> c = is_source || is_output ? summary->contacts : std::vector<ViewContacts>{};
       if (is_source)
         for (auto& x : c)
           for (auto& [b, e] : x.runs) {

@@ -580,6 +580,10 @@ bool is_canonical(const std::string& c) {
 
 }  // namespace
 
+namespace {
+RigProfile profile_from_json(const nlohmann::json& j, const std::string& file_name);
+}  // namespace
+
 RigProfile parse_profile(const std::string& text, const std::string& file_name) {
   nlohmann::json j;
   try {
@@ -587,6 +591,18 @@ RigProfile parse_profile(const std::string& text, const std::string& file_name) 
   } catch (const nlohmann::json::parse_error& e) {
     throw ParseError(location_of(text, e.byte > 0 ? e.byte - 1 : 0, file_name), "invalid JSON in profile");
   }
+  try {
+    return profile_from_json(j, file_name);
+  } catch (const nlohmann::json::exception& e) {
+    // A value of the wrong type where no check names it ("name": 3): nlohmann's words, without its tag.
+    std::string why = e.what();
+    if (const auto end = why.find("] "); why.starts_with("[json.exception.") && end != std::string::npos) why.erase(0, end + 2);
+    throw ParseError({file_name, 0, 0}, "not a rig profile: " + why);
+  }
+}
+
+namespace {
+RigProfile profile_from_json(const nlohmann::json& j, const std::string& file_name) {
   const SourceLocation here{file_name, 0, 0};
   if (!j.is_object()) throw ParseError(here, "a profile is a JSON object with \"joints\"");
   RigProfile p;
@@ -626,6 +642,7 @@ RigProfile parse_profile(const std::string& text, const std::string& file_name) 
   }
   return p;
 }
+}  // namespace
 
 RigProfile read_profile(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

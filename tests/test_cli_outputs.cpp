@@ -316,3 +316,28 @@ TEST_F(CliOutputs, ScoreWarnsAndReportsTheResidualHeading) {
 
 }  // namespace
 }  // namespace vtmotion
+
+namespace vtmotion {
+namespace {
+
+// sample: a seed is the number written (CLI11 read -1, 1e23 and 2^64 all as 2^64 - 1, one file), and a
+// sampler that cannot move the skeleton fails instead of writing a motion that stands still.
+TEST_F(CliOutputs, SampleSeedsAreExactAndAStillMotionIsAFailure) {
+  for (const std::string seed : {"-1", "1e23", "18446744073709551616", "1.5", "x"}) {
+    const CliResult r = in_dir("sample --skeleton walk.bvh --count 2 --method uniform --seed " + seed + " -o s.bvh");
+    EXPECT_EQ(r.status, 2) << seed << ": " << r.err;
+    EXPECT_NE(r.err.find("--seed"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "s.bvh"));
+  const CliResult top = in_dir("sample --skeleton walk.bvh --count 2 --method uniform --seed 18446744073709551615 -o s.bvh");
+  EXPECT_EQ(top.status, 0) << top.err;
+  // The synthetic Bandai Namco rig: before, 0 keys reached, 240 redrawn, exit 0 and no channel ever changed.
+  const fs::path bandai = fs::path(VTMOTION_SOURCE_DIR) / "tests" / "data" / "synthetic" / "bandai_02_01.bvh";
+  const CliResult still = in_dir("sample --skeleton " + q(bandai) + " --motion --frames 40 -o m.bvh");
+  EXPECT_EQ(still.status, 1) << still.err;
+  EXPECT_NE(still.err.find("could not move this skeleton"), std::string::npos) << still.err;
+  EXPECT_FALSE(fs::exists(dir_ / "m.bvh"));
+}
+
+}  // namespace
+}  // namespace vtmotion

@@ -217,11 +217,14 @@ TEST(MetricsReal, SixteenIcloneRetargetsPooled) {
   EXPECT_NEAR(pooled("time_offset_s"), 13.0 / 16 * 2 * 0.0083333, 1e-9);
   EXPECT_LT(pooled("heading_error_deg"), 0.2);  // exact alignment leaves nothing but the pelvis' sway
   // By default (quarter turns, DOMAIN 6) the turns iClone gave whole motions show: 002_04 turned by
-  // 60.4 degrees is aligned by 90 and keeps 29.6; 005_02 (-16.7) keeps 15.8; the pooled residual is 6.09.
+  // 60.4 degrees is aligned by 90 and keeps 29.6; the pooled residual is 6.57 degrees.
   const std::vector<ScoreRow> quarter = score_pairs(pairs, {}, 2);
   double residual = 0;
-  for (const auto& row : quarter) {
+  for (std::size_t i = 0; i < quarter.size(); ++i) {
+    const ScoreRow& row = quarter[i];
     ASSERT_TRUE(row.ok) << row.error;
+    // The offset is found whichever way the output faces: the same as with exact alignment.
+    EXPECT_EQ(row.result.time_offset, rows[i].result.time_offset) << row.pair.label;
     residual += row.result.heading_error_deg / quarter.size();
     EXPECT_NEAR(std::remainder(row.result.heading_deg, 90.0), 0.0, 1e-9) << row.pair.label;
     if (row.pair.label.find("002_04") != std::string::npos) {
@@ -230,7 +233,7 @@ TEST(MetricsReal, SixteenIcloneRetargetsPooled) {
     }
   }
   std::printf("pooled residual heading error %.3f deg\n", residual);
-  EXPECT_NEAR(residual, 6.09, 0.05);
+  EXPECT_NEAR(residual, 6.57, 0.05);
 }
 
 TEST(MetricsReal, ScoreCommand) {

@@ -2,6 +2,8 @@
 //   [--summary S.json]: random postures (or, with --motion, a random motion) for a skeleton.
 #include <fmt/format.h>
 
+#include <charconv>
+
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -273,6 +275,21 @@ int run_sample(const SampleArgs& a) {
   return 0;
 }
 
+// --seed as written: decimal digits within 2^64 - 1, so that two different texts never give one seed
+// (CLI11 read -1, 1e23 and 2^64 all as 2^64 - 1).
+CLI::Validator seed_text() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos)
+          return "'" + text + "' is not a whole number from 0 to 2^64 - 1";
+        std::uint64_t v = 0;
+        if (std::from_chars(text.data(), text.data() + text.size(), v).ec == std::errc::result_out_of_range)
+          return "'" + text + "' is above 2^64 - 1 = 18446744073709551615";
+        return {};
+      },
+      "INTEGER in [0, 2^64 - 1]");
+}
+
 void setup(CLI::App& app, Runner& run) {
   app.description(
       "Random postures for a skeleton, one per frame, drawn from the feasible regions of a region model (method vt: "
@@ -290,7 +307,7 @@ void setup(CLI::App& app, Runner& run) {
   app.add_option("--model", a->model, "region model (default: the shipped model)");
   add_model_table_option(app, a->table);
   app.add_option("--count", a->count, "number of postures")->default_val(100)->check(CLI::Range(0, 10000000));
-  app.add_option("--seed", a->seed, "random seed")->default_val(1);
+  app.add_option("--seed", a->seed, "random seed, an integer from 0 to 2^64 - 1")->default_val(1)->check(seed_text());
   app.add_option("--method", a->method, "vt, uniform or box")->default_val("vt");
   app.add_option("-o,--output", a->output, "output BVH, or glTF 2.0 when it ends in .glb or .gltf")->required();
   app.add_option("--summary", a->summary, "JSON: how many postures were redrawn, per reason");

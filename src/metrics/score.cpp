@@ -282,10 +282,12 @@ ScoreResult score_motion(const MeasuredMotion& s, const MeasuredMotion& o, const
   TimeBase tb;
   Eigen::Matrix3d src_from_out;
   double heading_deg = 0;
+  // The offset is searched with the heading aligned exactly (when the output is, whichever way it faces);
+  // the figures then use the alignment asked for.
   auto try_offset = [&](double offset, TimeBase& t, Eigen::Matrix3d& rot, double& hd) {
     t = metrics_detail::time_base(s, o, offset);
     if (t.count() < 4) return kNotMeasured;
-    rot = alignment(s, o, t, opt.heading, hd);
+    rot = alignment(s, o, t, HeadingAlignment::exact, hd);
     return pose_angles(s, o, bones, t, rot).mean;
   };
   if (opt.time_offset) {
@@ -321,6 +323,7 @@ ScoreResult score_motion(const MeasuredMotion& s, const MeasuredMotion& o, const
   if (tb.count() < 4)
     throw Error(cat(o.name, ": only ", std::max(0, tb.count()), " output frames fall within the source's time (offset ",
                     tb.offset, " s); scoring needs at least 4"));
+  src_from_out = alignment(s, o, tb, opt.heading, heading_deg);
   r.time_offset = tb.offset;
   r.heading_deg = heading_deg;
   r.heading_error_deg = heading_error_deg(s, o, tb, src_from_out);

@@ -310,6 +310,11 @@ Motion sample_motion(const PostureSampler& s, const JointSpeeds& speeds, const M
     }
     if (progress) progress(f, m.frame_count);
   }
+  // A sampler that never reached a key made a motion that stands still: that is a failure, not a motion.
+  if (m.frame_count > 1 && report.keys == 0)
+    throw Error("the sampler could not move this skeleton (" + s.mapping().profile + " mapping): none of the " +
+                std::to_string(report.keys_redrawn) + " key postures drawn could be reached (each path left a region "
+                "or the body intersected itself), so every frame would be the first posture");
   for (int g = 0; g < m.frame_count; ++g) report.frames_failing += !s.judge(m.frame(g).data()).ok();
   report.max_speed_ratio = max_speed_ratio(s, speeds, m, &report.max_speed_joint);
   return m;

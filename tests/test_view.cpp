@@ -440,3 +440,58 @@ TEST_F(ViewTest, BrowserOneMinuteClipPageSizeAndFrameTimer) {
               << " ms to ready, start-up " << r["timings"].dump() << ", frame timer " << r["stats"].dump() << "\n";
   }
 }
+
+namespace {
+// Frames 1 to `frames` of the CMU walk in examples/ (no shared data needed), written to `path`.
+void write_walk_clip(const fs::path& path, int frames) {
+  vtmotion::MotionFile m = vtmotion::read_bvh(fs::path(VTMOTION_SOURCE_DIR) / "examples" / "02_01.bvh");
+  vtmotion::Motion cut;
+  cut.channel_count = m.motion.channel_count;
+  cut.frame_time = m.motion.frame_time;
+  for (int f = 1; f <= frames; ++f) {
+    const auto row = m.motion.frame(f);
+    cut.values.insert(cut.values.end(), row.begin(), row.end());
+    ++cut.frame_count;
+  }
+  vtmotion::write_text_file_atomic(path, vtmotion::write_bvh(m.skeleton, cut));
+}
+}  // namespace
+
+// The clock, scrub bar, End and arrows follow the longest motion: with a 1-frame motion first they stopped
+// at its length ("0 / 0"), and no other motion could be shown past its frame 0.
+TEST_F(ViewTest, BrowserClockFollowsTheLongestMotion) {
+  VIEW_REQUIRE(browser_missing());
+  write_walk_clip(dir_ / "one.bvh", 1);
+  write_walk_clip(dir_ / "twelve.bvh", 12);
+  const fs::path page = dir_ / "clock.html";
+  const auto made = run("view " + q(dir_ / "one.bvh") + " " + q(dir_ / "twelve.bvh") + " -o " + q(page) + three_arg());
+  ASSERT_EQ(made.status, 0) << made.err;
+  const nlohmann::json r = probe(page, "--frames 11 --eval " + sh_quote("document.getElementById('scrub').max"));
+  ASSERT_TRUE(r.value("ready", false)) << r.dump().substr(0, 2000);
+  EXPECT_EQ(r["frame_of"]["11"], nlohmann::json::parse("[0, 11]")) << r["frame_of"].dump();
+  EXPECT_EQ(r["eval"], "11");
+}
+
+// Twenty figures side by side all lie inside the view the page starts with (four were cut off at the
+// sides): both hands and the head of every figure, at frame 0, in a 1280 x 720 view.
+TEST_F(ViewTest, BrowserTwentyFiguresAllInTheStartingView) {
+  VIEW_REQUIRE(browser_missing());
+  write_walk_clip(dir_ / "walk.bvh", 12);
+  std::string args;
+  for (int i = 0; i < 20; ++i) args += " " + q(dir_ / "walk.bvh");
+  const fs::path page = dir_ / "twenty.html";
+  const auto made = run("view" + args + " -o " + q(page) + three_arg());
+  ASSERT_EQ(made.status, 0) << made.err;
+  const std::string expr =
+      "vtmotionView.motions.map((m, i) => ['LeftHand', 'RightHand', 'Head'].map((j) => vtmotionView.screenOf(i, j)))";
+  const nlohmann::json r = probe(page, "--frames 0 --size 1280x720 --eval " + sh_quote(expr));
+  ASSERT_TRUE(r.value("ready", false)) << r.dump().substr(0, 2000);
+  ASSERT_EQ(r["eval"].size(), 20u);
+  for (std::size_t i = 0; i < 20; ++i)
+    for (const auto& at : r["eval"][i]) {
+      EXPECT_GE(at["x"].get<double>(), 0.0) << "figure " << i;
+      EXPECT_LE(at["x"].get<double>(), 1280.0) << "figure " << i;
+      EXPECT_GE(at["y"].get<double>(), 0.0) << "figure " << i;
+      EXPECT_LE(at["y"].get<double>(), 720.0) << "figure " << i;
+    }
+}

@@ -3,7 +3,7 @@
 
 usage: tools/view_page_probe.py PAGE.html OUT.json [--frames 0,10,50] [--screenshot S.png] [--frame F]
                                 [--states J1,J2] [--hover MOTION:JOINT] [--select MOTION:JOINT] [--play-seconds S] [--chromium PATH] [--timeout S]
-                                [--size 1280x720]
+                                [--size 1280x720] [--eval EXPR]
 
 Talks to Chromium over the DevTools protocol on a pipe (--remote-debugging-pipe: JSON messages ending
 in a NUL byte on file descriptors 3 and 4), so it needs only the Python standard library. Writes OUT.json:
@@ -129,6 +129,7 @@ def main():
     ap.add_argument("--play-seconds", type=float, default=0.0, help="play this long, then read the frame timer")
     ap.add_argument("--chromium", default=os.environ.get("VTMOTION_CHROMIUM", ""))
     ap.add_argument("--timeout", type=float, default=90.0)
+    ap.add_argument("--eval", help="a JavaScript expression evaluated once ready (after --frames); its value goes to \"eval\"")
     ap.add_argument("--size", default="1280x720")
     a = ap.parse_args()
     chromium = a.chromium or shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
@@ -195,6 +196,8 @@ def main():
                                                     for i in range(n)]
                         result["colours"][str(f)] = [{j: ev("vtmotionView.boneColour(%d, %s)" % (i, json.dumps(j))) for j in states}
                                                      for i in range(n)]
+                if a.eval:
+                    result["eval"] = ev(a.eval)
                 if a.play_seconds > 0:
                     ev("vtmotionView.setFrame(0); vtmotionView.play(); 0")
                     b.pump(a.play_seconds)

@@ -335,16 +335,19 @@ async function main() {
   grid.position.z = (zLo + zHi) / 2;
   scene.add(grid);
 
-  // The camera in front of the paths (+z side), far enough to see every figure side by side whole.
+  // The camera in front of the paths (+z side), far enough to see every figure side by side whole: the row's
+  // width across the horizontal field of view (from the view's aspect), and 2.4 m of height up and down.
   function resetCamera() {
     const zc = (zLo + zHi) / 2;
-    camera.position.set(0, 1.5, zHi + 2.2 + width * 0.45);
+    const tanV = Math.tan(camera.fov * Math.PI / 360), tanH = tanV * camera.aspect;
+    const d = 1.05 * Math.max(width / 2 / tanH, 1.2 / tanV);
+    camera.position.set(0, 1.5, zHi + d);
     if (controls) { controls.target.set(0, 0.9, zc); controls.update(); } else camera.lookAt(0, 0.9, zc);
   }
-  resetCamera();
 
   // ---- Time
-  const master = motions[0];
+  // The clock, the scrub bar, End and the arrows follow the longest motion (the first may be shorter).
+  const master = motions.reduce((a, b) => (b.F * b.meta.frame_time > a.F * a.meta.frame_time ? b : a));
   const frameTime = master.meta.frame_time;
   const duration = Math.max(...motions.map((M) => M.F * M.meta.frame_time));
   let time = 0, playing = true, speed = 1, loop = true, follow = false;
@@ -537,6 +540,7 @@ async function main() {
   }
   window.addEventListener('resize', resize);
   resize();
+  resetCamera();  // after the first resize: the distance depends on the view's aspect
 
   // ---- Frame timer: the page's own, over requestAnimationFrame.
   const dts = [], work = [];

@@ -473,22 +473,38 @@ TEST_F(ViewTest, BrowserClockFollowsTheLongestMotion) {
 }
 
 // Twenty figures side by side all lie inside the view the page starts with (four were cut off at the
-// sides): both hands and the head of every figure, at frame 0, in a 1280 x 720 view.
-TEST_F(ViewTest, BrowserTwentyFiguresAllInTheStartingView) {
+// sides): both hands and the head of every figure, at frame 0, in a 1280 x 720 view; their names do not
+// overlap.
+TEST_F(ViewTest, BrowserTwentyFiguresAllInTheStartingViewWithTheirNamesApart) {
   VIEW_REQUIRE(browser_missing());
   write_walk_clip(dir_ / "walk.bvh", 12);
-  std::string args;
-  for (int i = 0; i < 20; ++i) args += " " + q(dir_ / "walk.bvh");
+  std::string args, names;
+  for (int i = 0; i < 20; ++i) {
+    args += " " + q(dir_ / "walk.bvh");
+    names += " --name " + sh_quote("figure " + std::to_string(i + 1) + " walking");
+  }
+  args += names;
   const fs::path page = dir_ / "twenty.html";
   const auto made = run("view" + args + " -o " + q(page) + three_arg());
   ASSERT_EQ(made.status, 0) << made.err;
   const std::string expr =
-      "vtmotionView.motions.map((m, i) => ['LeftHand', 'RightHand', 'Head'].map((j) => vtmotionView.screenOf(i, j)))";
+      "({at: vtmotionView.motions.map((m, i) => ['LeftHand', 'RightHand', 'Head'].map((j) => vtmotionView.screenOf(i, j))), "
+      "labels: Array.from(document.querySelectorAll('.label')).map((e) => { const r = e.getBoundingClientRect(); "
+      "return [r.left, r.top, r.right, r.bottom]; })})";
   const nlohmann::json r = probe(page, "--frames 0 --size 1280x720 --eval " + sh_quote(expr));
   ASSERT_TRUE(r.value("ready", false)) << r.dump().substr(0, 2000);
-  ASSERT_EQ(r["eval"].size(), 20u);
+  ASSERT_EQ(r["eval"]["at"].size(), 20u);
+  // The names above the heads do not overlap (they did at frame 0 with many figures).
+  const auto& labels = r["eval"]["labels"];
+  ASSERT_EQ(labels.size(), 20u);
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    for (std::size_t k = i + 1; k < labels.size(); ++k) {
+      const bool apart = labels[i][2].get<double>() <= labels[k][0].get<double>() || labels[k][2].get<double>() <= labels[i][0].get<double>() ||
+                         labels[i][3].get<double>() <= labels[k][1].get<double>() || labels[k][3].get<double>() <= labels[i][1].get<double>();
+      EXPECT_TRUE(apart) << "labels " << i << " and " << k << ": " << labels[i].dump() << " " << labels[k].dump();
+    }
   for (std::size_t i = 0; i < 20; ++i)
-    for (const auto& at : r["eval"][i]) {
+    for (const auto& at : r["eval"]["at"][i]) {
       EXPECT_GE(at["x"].get<double>(), 0.0) << "figure " << i;
       EXPECT_LE(at["x"].get<double>(), 1280.0) << "figure " << i;
       EXPECT_GE(at["y"].get<double>(), 0.0) << "figure " << i;

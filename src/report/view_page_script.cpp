@@ -346,14 +346,17 @@ async function main() {
   }
 
   // ---- Time
-  // The clock, the scrub bar, End and the arrows follow the longest motion (the first may be shorter).
-  const master = motions.reduce((a, b) => (b.F * b.meta.frame_time > a.F * a.meta.frame_time ? b : a));
+  const master = motions[0];
   const frameTime = master.meta.frame_time;
   const duration = Math.max(...motions.map((M) => M.F * M.meta.frame_time));
+  // Page frames: the first motion's frame time over the longest motion's duration, so the clock, the scrub
+  // bar, End and the arrows reach the end of every motion (the first may be the shortest).
+  const pageFrames = Math.max(1, Math.round(duration / frameTime));
+  const pageFrame = () => Math.min(pageFrames - 1, Math.floor(time / frameTime + 1e-6));
   let time = 0, playing = true, speed = 1, loop = true, follow = false;
   const scrub = document.getElementById('scrub'), clock = document.getElementById('clock');
   const playBtn = document.getElementById('play'), fpsEl = document.getElementById('fps');
-  scrub.max = String(Math.max(0, master.F - 1));
+  scrub.max = String(pageFrames - 1);
   const lastRoot = new THREE.Vector3(), rootNow = new THREE.Vector3();
   function rootCentre(out) {
     out.set(0, 0, 0);
@@ -374,17 +377,17 @@ async function main() {
       if (controls) controls.target.add(d);
       lastRoot.copy(rootNow);
     }
-    const f = master.frame;
+    const f = pageFrame();
     // The page's own elements change only when what they show does (each change costs a repaint).
     if (f !== shownFrame) {
       shownFrame = f;
       scrub.value = String(f);
-      clock.textContent = 'frame ' + f + ' / ' + (master.F - 1) + '  ' + (f * frameTime).toFixed(3) + ' s';
+      clock.textContent = 'frame ' + f + ' / ' + (pageFrames - 1) + '  ' + (f * frameTime).toFixed(3) + ' s';
     }
     if (playing !== shownPlaying) { shownPlaying = playing; playBtn.innerHTML = playing ? '&#10074;&#10074;' : '&#9654;'; }
     updatePanel();
   }
-  function setFrame(f) { time = Math.max(0, Math.min(master.F - 1, f)) * frameTime; }
+  function setFrame(f) { time = Math.max(0, Math.min(pageFrames - 1, f)) * frameTime; }
 
   // ---- Picking and the joint panel
   const raycaster = new THREE.Raycaster(), ndc = new THREE.Vector2();
@@ -517,10 +520,10 @@ async function main() {
     if (ev.target && (ev.target.tagName === 'SELECT' || (ev.target.tagName === 'INPUT' && ev.target.type !== 'range' && ev.target.type !== 'checkbox'))) return;
     const step = ev.shiftKey ? 10 : 1;
     if (ev.key === ' ') { playBtn.onclick(); ev.preventDefault(); }
-    else if (ev.key === 'ArrowRight') { playing = false; setFrame(master.frame + step); ev.preventDefault(); }
-    else if (ev.key === 'ArrowLeft') { playing = false; setFrame(master.frame - step); ev.preventDefault(); }
+    else if (ev.key === 'ArrowRight') { playing = false; setFrame(pageFrame() + step); ev.preventDefault(); }
+    else if (ev.key === 'ArrowLeft') { playing = false; setFrame(pageFrame() - step); ev.preventDefault(); }
     else if (ev.key === 'Home') { setFrame(0); }
-    else if (ev.key === 'End') { playing = false; setFrame(master.F - 1); }
+    else if (ev.key === 'End') { playing = false; setFrame(pageFrames - 1); }
     else if (ev.key === '+' || ev.key === '=' || ev.key === '-') {
       const sel = document.getElementById('speed');
       const k = Math.max(0, Math.min(speeds.length - 1, speeds.indexOf(speed) + (ev.key === '-' ? -1 : 1)));
@@ -545,17 +548,30 @@ async function main() {
   // ---- Frame timer: the page's own, over requestAnimationFrame.
   const dts = [], work = [];
   let last = null, firstPlayMs = null, rendered = 0;
+  // Each figure's name above its head; names that would overlap a neighbour's go up a row (left to right,
+  // the lowest free row), so that many figures side by side keep every name readable.
   function placeLabels() {
     const w = host.clientWidth, h = host.clientHeight;
+    const placed = [];
     for (const M of motions) {
       let top = -Infinity;
       for (const b of M.bones) { worldOf(b, tv); if (tv.y > top) { top = tv.y; tw.copy(tv); } }
       tw.y += 0.2;
       tw.project(camera);
-      const x = Math.round((tw.x + 1) / 2 * w), y = Math.round((1 - tw.y) / 2 * h), hide = tw.z > 1;
-      if (x !== M.labelX) { M.labelX = x; M.label.style.left = x + 'px'; }
+      if (M.labelW === undefined) { M.labelW = M.label.offsetWidth; M.labelH = M.label.offsetHeight; }
+      placed.push({ M, x: Math.round((tw.x + 1) / 2 * w), y: Math.round((1 - tw.y) / 2 * h), hide: tw.z > 1 });
+    }
+    placed.sort((a, b) => a.x - b.x);
+    const rowEnds = [];  // per row, the right edge of its last name
+    for (const p of placed) {
+      const left = p.x - p.M.labelW / 2;
+      let row = 0;
+      while (row < rowEnds.length && rowEnds[row] + 4 > left) ++row;
+      rowEnds[row] = p.x + p.M.labelW / 2;
+      const M = p.M, y = p.y - row * (M.labelH + 2);
+      if (p.x !== M.labelX) { M.labelX = p.x; M.label.style.left = p.x + 'px'; }
       if (y !== M.labelY) { M.labelY = y; M.label.style.top = y + 'px'; }
-      if (hide !== M.label.hidden) M.label.hidden = hide;
+      if (p.hide !== M.label.hidden) M.label.hidden = p.hide;
     }
   }
   function tick(now) {
@@ -594,8 +610,8 @@ async function main() {
     loadMs: null,
     play() { playing = true; },
     pause() { playing = false; },
-    // Poses every figure at master frame f now (and pauses).
-    setFrame(f) { playing = false; setFrame(f); poseAll(); renderer.render(scene, camera); placeLabels(); return master.frame; },
+    // Poses every figure at page frame f now (the first motion's frame time) (and pauses).
+    setFrame(f) { playing = false; setFrame(f); poseAll(); renderer.render(scene, camera); placeLabels(); return pageFrame(); },
     frameOf(mi) { return motions[mi].frame; },
     // World positions three.js computed for motion mi's joints (then End Sites), in the file's own axes and units.
     positions(mi) {

@@ -667,16 +667,23 @@ TEST(ClientsThreeJs, LoadsACrossRigRetarget) {
   }
 }
 
-// A random motion sampled from the regions (vtmotion sample --motion) on the CMU skeleton and on Bandai
-// Namco's: three.js plays it with our positions.
-Written write_sampled_motion_case(const std::string& skeleton, const fs::path& dir) {
+// A random motion sampled from the regions (vtmotion sample --motion) on the CMU skeleton, and 60 random
+// postures on Bandai Namco's (its sampler reaches no key of a motion, which is refused): three.js plays them
+// with our positions.
+Written write_sampled_motion_case(const std::string& skeleton, const fs::path& dir, bool postures) {
   const MotionFile file = vtmotion::read_bvh(kShared / "data" / skeleton);
   const vtmotion::RegionModel model = vtmotion::read_default_model();
   const vtmotion::PostureSampler sampler(file, &model, {});
-  vtmotion::MotionSampleOptions mo;
-  mo.frames = 60;
-  vtmotion::MotionSampleReport report;
-  const vtmotion::Motion m = vtmotion::sample_motion(sampler, vtmotion::read_default_joint_speeds(), mo, 3, report);
+  vtmotion::Motion m;
+  if (postures) {
+    vtmotion::SampleCounts counts;
+    m = sampler.sample_postures(60, counts);
+  } else {
+    vtmotion::MotionSampleOptions mo;
+    mo.frames = 60;
+    vtmotion::MotionSampleReport report;
+    m = vtmotion::sample_motion(sampler, vtmotion::read_default_joint_speeds(), mo, 3, report);
+  }
   Written w;
   w.original.skeleton = sampler.skeleton();
   w.original.motion = m;
@@ -693,7 +700,9 @@ TEST(ClientsThreeJs, PlaysASampledMotion) {
   TempDir tmp;
   for (const char* t : {"cmu-mb/02_01.bvh", "bandai-namco/dataset-1_bow_proud_001.bvh"}) {
     SCOPED_TRACE(t);
-    check_threejs(write_sampled_motion_case(t, tmp.path), tmp.path, std::string("sampled motion on ") + t);
+    const bool postures = std::string(t).starts_with("bandai");
+    check_threejs(write_sampled_motion_case(t, tmp.path, postures), tmp.path,
+                  std::string(postures ? "sampled postures on " : "sampled motion on ") + t);
   }
 }
 

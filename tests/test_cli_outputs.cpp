@@ -331,8 +331,10 @@ TEST_F(CliOutputs, SampleSeedsAreExactAndAStillMotionIsAFailure) {
   EXPECT_FALSE(fs::exists(dir_ / "s.bvh"));
   const CliResult top = in_dir("sample --skeleton walk.bvh --count 2 --method uniform --seed 18446744073709551615 -o s.bvh");
   EXPECT_EQ(top.status, 0) << top.err;
-  // The synthetic Bandai Namco rig: before, 0 keys reached, 240 redrawn, exit 0 and no channel ever changed.
-  const fs::path bandai = fs::path(VTMOTION_SOURCE_DIR) / "tests" / "data" / "synthetic" / "bandai_02_01.bvh";
+  // Bandai Namco's rig: before, 0 keys reached, 240 redrawn, exit 0 and no channel ever changed
+  // (SampleMotion.ASamplerThatReachesNoKeyIsAnError covers it without the shared data).
+  const fs::path bandai = fs::path(VTMOTION_SHARED_DIR) / "data" / "bandai-namco" / "dataset-1_bow_proud_001.bvh";
+  if (!fs::exists(bandai)) GTEST_SKIP() << "shared data absent: " << bandai;
   const CliResult still = in_dir("sample --skeleton " + q(bandai) + " --motion --frames 40 -o m.bvh");
   EXPECT_EQ(still.status, 1) << still.err;
   EXPECT_NE(still.err.find("could not move this skeleton"), std::string::npos) << still.err;

@@ -308,6 +308,24 @@ TEST(PostureSampler, OtherRigsThroughCanonicalNames) {
 namespace vtmotion {
 namespace {
 
+// A sampler that reaches no key posture would write a motion that stands still (Bandai Namco's rig did,
+// exit 0, no channel ever changing): that is an error saying so. No attempt at a key is the same case.
+TEST(SampleMotion, ASamplerThatReachesNoKeyIsAnError) {
+  const MotionFile m = read_bvh(testing_data::data_file("cmu-mb/02_01.bvh"));
+  const RegionModel model = read_default_model();
+  const PostureSampler s(m, &model, {});
+  MotionSampleOptions o;
+  o.frames = 20;
+  o.key_attempts = 0;
+  MotionSampleReport r;
+  try {
+    sample_motion(s, read_default_joint_speeds(), o, 9, r);
+    FAIL() << "a motion that never moves was returned";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("could not move this skeleton"), std::string::npos) << e.what();
+  }
+}
+
 // A random motion: the same for a seed; every frame inside every region and free of self-intersection; no
 // frame-to-frame joint speed above the shipped p99.9 (measured on the motion read back); no jump of the root.
 TEST(SampleMotion, SmoothInsideAndDeterministic) {

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -99,18 +100,16 @@ void vector_torsion_checked(const Eigen::Vector3d& x_r3, const Eigen::Vector3d& 
 //  - paper: the paper's Table I as printed.
 //  - conditioned (the default): Table I with r3 replaced wherever Table I's frame (r3, r2, r1) is nearly
 //    collinear or leaves the segment that carries the bone; r1 and r2 are Table I's for every joint, so
-//    zeta is the paper's everywhere and only the azimuth reference of omega differs. Rows (changed r3):
-//      Head (Neck, Spine1, RightArm)          Neck (Spine1, Spine, RightArm)
-//      Spine (Hips, RightUpLeg, LeftUpLeg)    LeftArm (Spine1, Spine, LeftUpLeg)
-//      RightArm (Spine1, Spine, LeftArm)      LeftUpLeg (Hips, Spine, RightUpLeg), RightUpLeg mirrored
-//      LeftLeg (LeftUpLeg, Hips, RightUpLeg), RightLeg mirrored
-//      LeftFoot (LeftLeg, LeftUpLeg, RightUpLeg), RightFoot mirrored
-//      LeftToeBase (LeftFoot, LeftLeg, RightUpLeg), RightToeBase mirrored
-//    Spine1, the forearms and the hands keep Table I. docs/notes/reference-table.md gives the measured
+//    zeta is the paper's everywhere and only the azimuth reference of omega differs. The azimuth
+//    reference is on the pelvis: RightUpLeg for Head, Neck, RightArm and Spine1; LeftUpLeg for Spine and
+//    LeftArm; the other hip joint for the UpLegs, Legs, Feet and Toes. The forearms and hands keep
+//    Table I's r3. The rows are in reference_joints.cpp; docs/notes/reference-table.md gives the measured
 //    reasons (frame sines, subject spread, rig invariance).
 // A reference may name alternatives, "LowerBack|Hips": the first the rig maps (a rig's own joint where
 // it has one, the paper's landmark where it has not; both at one point on the CMU rigs).
 enum class ReferenceTable : unsigned char { conditioned, paper };
+// The first alternative of `name` that `find` knows (find returns -1 for an unknown name), else -1.
+int resolve_alternatives(std::string_view name, const std::function<int(std::string_view)>& find);
 std::optional<int> resolve_reference(const HumanoidMapping& mapping, std::string_view name);
 std::optional<ReferenceTable> parse_reference_table(std::string_view text);
 std::string_view to_string(ReferenceTable table);

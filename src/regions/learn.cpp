@@ -215,14 +215,11 @@ std::vector<ModelJoint> model_joints_of(const Skeleton& skeleton, const Humanoid
   std::unordered_map<std::string, int> index;
   for (int j = 0; j < skeleton.joint_count(); ++j) index.emplace(labels[static_cast<std::size_t>(j)], j);
   const std::vector<bool> zero = zero_length_joints(skeleton);
-  auto find = [&](std::string_view name) {  // the first alternative of "A|B" on this rig
-    while (true) {
-      const std::size_t bar = name.find('|');
-      const auto it = index.find(std::string(name.substr(0, bar)));
-      if (it != index.end()) return it->second;
-      if (bar == std::string_view::npos) return -1;
-      name.remove_prefix(bar + 1);
-    }
+  auto find = [&](std::string_view name) {  // the first alternative of "A|B" on this rig, by label
+    return resolve_alternatives(name, [&](std::string_view n) {
+      const auto it = index.find(std::string(n));
+      return it == index.end() ? -1 : it->second;
+    });
   };
   auto is_ancestor = [&](int a, int j) {
     for (int k = skeleton.parent(j); k >= 0; k = skeleton.parent(k))

@@ -189,10 +189,9 @@ const std::vector<CanonicalReferences>& reference_table_rows(ReferenceTable tabl
       {"LeftToeBase", {"LeftFoot", "LeftLeg", "LeftUpLeg"}},
       {"RightToeBase", {"RightFoot", "RightLeg", "RightUpLeg"}},
   };
-  // Table I's r1 and r2 everywhere (zeta unchanged); r3 moved off the axis onto the segment's own
-  // landmarks: the pelvis (Hips and both hip joints) for the spine base, the hip joints and the legs;
-  // the shoulders for the neck and the head; the pelvis for the left clavicle (trunk twist) and the left
-  // clavicle for the right one (the shoulder line, so a sampled chest keeps its width).
+  // Table I's r1 and r2 everywhere (zeta unchanged); r3 moved off the nearly collinear spine onto the
+  // pelvis (Hips and both hip joints, one rigid body): the other hip joint for the legs, the hip joints
+  // for the trunk, the neck, the head and the clavicles (whose omega is then the trunk twist).
   static const std::vector<CanonicalReferences> conditioned = {
       {"Head", {"Neck", "LowerNeck|Spine1", "RightUpLeg"}},
       {"Neck", {"LowerNeck|Spine1", "Spine", "RightUpLeg"}},
@@ -218,13 +217,18 @@ const std::vector<CanonicalReferences>& reference_table_rows(ReferenceTable tabl
 
 const std::vector<CanonicalReferences>& paper_reference_table() { return reference_table_rows(ReferenceTable::paper); }
 
-std::optional<int> resolve_reference(const HumanoidMapping& mapping, std::string_view name) {
+int resolve_alternatives(std::string_view name, const std::function<int(std::string_view)>& find) {
   while (true) {
     const std::size_t bar = name.find('|');
-    if (const auto j = mapping.joint_of(name.substr(0, bar))) return j;
-    if (bar == std::string_view::npos) return std::nullopt;
+    if (const int j = find(name.substr(0, bar)); j >= 0) return j;
+    if (bar == std::string_view::npos) return -1;
     name.remove_prefix(bar + 1);
   }
+}
+
+std::optional<int> resolve_reference(const HumanoidMapping& mapping, std::string_view name) {
+  const int j = resolve_alternatives(name, [&](std::string_view n) { return mapping.joint_of(n).value_or(-1); });
+  return j >= 0 ? std::optional<int>(j) : std::nullopt;
 }
 
 std::optional<ReferenceTable> parse_reference_table(std::string_view text) {
